@@ -1,0 +1,85 @@
+// VideoSource: frames of a phone video with exact times (FFmpeg's libraries).
+//
+// Times come from presentation timestamps (variable frame rate, B-frames, streams that do not
+// start at 0, edit lists), in integer milliseconds from the start of the stream's first displayed
+// frame as ffprobe's `pts_time` reports it, never from index / fps. The display rotation of a
+// portrait phone video is applied: every image and coordinate is in the displayed orientation,
+// origin top-left.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ilme::media {
+
+struct VideoInfo {
+  std::filesystem::path path;
+  int width = 0;             // displayed width in pixels (after rotation)
+  int height = 0;            // displayed height in pixels (after rotation)
+  int coded_width = 0;       // as stored in the stream
+  int coded_height = 0;
+  int rotation_deg = 0;      // clockwise display rotation applied: 0, 90, 180 or 270
+  double nominal_fps = 0.0;  // the container's average frame rate (for display only)
+  std::int64_t duration_ms = 0;
+  std::int64_t frame_count_estimate = 0;  // from the container; 0 when unknown
+  std::string codec;                      // "h264", "hevc", ...
+  bool has_audio = false;
+};
+
+// One decoded picture. `luma` is always filled (8-bit, width x height, stride == width); `bgr`
+// (8-bit B,G,R interleaved, stride == 3 * width) only when colour was asked for.
+struct VideoFrame {
+  std::int64_t index = 0;    // 0-based display order
+  std::int64_t time_ms = 0;  // presentation time, see above
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> luma;
+  std::vector<std::uint8_t> bgr;
+};
+
+struct VideoSourceOptions {
+  bool colour = false;     // also fill VideoFrame::bgr (the studio); detection needs luma only
+  int decoder_threads = 0; // 0 = let FFmpeg choose (all cores)
+};
+
+// Counts of what went wrong while decoding; decoding goes on past corrupt frames.
+struct DecodeSummary {
+  std::int64_t frames = 0;
+  std::int64_t corrupt_packets = 0;  // packets the decoder rejected
+  std::string brief() const;
+};
+
+class VideoSource {
+ public:
+  // Opens the file. Throws InputError naming the file and the problem: missing, empty, not a
+  // video, no video stream (audio only), truncated beyond use.
+  explicit VideoSource(const std::filesystem::path& path, VideoSourceOptions options = {});
+  ~VideoSource();
+  VideoSource(VideoSource&&) noexcept;
+  VideoSource& operator=(VideoSource&&) noexcept;
+
+  const VideoInfo& info() const;
+
+  // The next frame in display order, or nullopt at the end of the stream.
+  std::optional<VideoFrame> next();
+
+  // Accurate seek: the frame shown at time_ms (the last frame whose time is <= time_ms; the first
+  // frame for earlier times). Throws InputError when time_ms is beyond the end of the video. After
+  // frameAt, next() continues with the following frame.
+  VideoFrame frameAt(std::int64_t time_ms);
+  // Stepping from the last frame returned by next() / frameAt (nullopt at either end).
+  std::optional<VideoFrame> nextFrame();
+  std::optional<VideoFrame> previousFrame();
+
+  const DecodeSummary& summary() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ilme::media

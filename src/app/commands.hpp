@@ -1,0 +1,11 @@
+// One function per headless command, each in its own cmd_NAME.cpp. Add a command by writing its
+// file, declaring it here and adding a row to the table in main.cpp.
+#pragma once
+
+#include <QStringList>
+
+namespace ilme::app {
+
+int runVersion(const QStringList& args);
+
+}  // namespace ilme::app

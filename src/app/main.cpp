@@ -1,0 +1,65 @@
+// `ilme`: the studio when started without a command, otherwise one headless command.
+#include <QCoreApplication>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "ilme/studio/studio.hpp"
+
+namespace {
+
+using ilme::app::Command;
+
+// The contract names (docs/commands.md); each run function is a thin wrapper over pipeline/.
+const Command kCommands[] = {
+    {"version", "show the version", ilme::app::runVersion},
+};
+
+void printUsage(std::ostream& out) {
+  out << "Usage: ilme [COMMAND] [OPTIONS]\n\n"
+         "Ilme turns a helmet-phone recording of a face with reflective markers into facial and\n"
+         "head animation for game characters. Without a command it opens the studio.\n\n"
+         "Commands:\n";
+  for (const Command& c : kCommands) {
+    std::string name = c.name;
+    name.resize(12, ' ');
+    out << "  " << name << c.summary << '\n';
+  }
+  out << "\nOptions:\n"
+         "  -h, --help      show this help (or 'ilme COMMAND --help' for a command's)\n"
+         "  -v, --version   show the version\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return ilme::studio::runStudio(argc, argv);
+
+  const std::string first = argv[1];
+  if (first == "-h" || first == "--help" || first == "help") {
+    printUsage(std::cout);
+    return ilme::app::kExitOk;
+  }
+  if (first == "-v" || first == "--version") {
+    std::cout << "ilme " << ILME_VERSION << '\n';
+    return ilme::app::kExitOk;
+  }
+  for (const Command& c : kCommands) {
+    if (first != c.name) continue;
+    QCoreApplication application(argc, argv);
+    QCoreApplication::setApplicationName("ilme");
+    QCoreApplication::setApplicationVersion(ILME_VERSION);
+    QStringList args;
+    args << QString("ilme ") + c.name;
+    for (int i = 2; i < argc; ++i) args << QString::fromLocal8Bit(argv[i]);
+    return c.run(args);
+  }
+  if (first.rfind('-', 0) == 0) {
+    std::cerr << "ilme: unknown option '" << first << "'\nSee 'ilme --help'.\n";
+  } else {
+    std::cerr << "ilme: unknown command '" << first << "'\nSee 'ilme --help' for the commands.\n";
+  }
+  return ilme::app::kExitUsage;
+}

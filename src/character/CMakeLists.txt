@@ -1,0 +1,1 @@
+ilme_layer(character DEPS ilme_model ilme_runtime)

@@ -1,0 +1,1 @@
+ilme_layer(filters DEPS ilme_model)

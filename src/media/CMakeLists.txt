@@ -1,0 +1,1 @@
+ilme_layer(media DEPS ilme_model PkgConfig::FFMPEG)

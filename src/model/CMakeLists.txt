@@ -1,0 +1,1 @@
+ilme_layer(model DEPS glm::glm)

@@ -1,0 +1,184 @@
+#include "ilme/model/clip_csv.hpp"
+
+#include <stdexcept>
+#include <unordered_map>
+
+#include "ilme/model/atomic_file.hpp"
+#include "ilme/model/csv.hpp"
+#include "ilme/model/status.hpp"
+
+namespace ilme {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kTracksHeader = {"frame", "time_ms", "marker", "x",
+                                                "y",     "area",    "state"};
+
+}  // namespace
+
+std::vector<std::string> trackMarkers(const ChannelLayout& layout) {
+  if (layout.size() % 3 != 0) {
+    throw std::invalid_argument("tracks layout: channel count is not a multiple of 3");
+  }
+  std::vector<std::string> markers;
+  for (std::size_t i = 0; i < layout.size(); i += 3) {
+    const std::string& x = layout.name(i);
+    if (x.size() < 3 || x.compare(x.size() - 2, 2, ".x") != 0) {
+      throw std::invalid_argument("tracks layout: channel '" + x + "' should be MARKER.x");
+    }
+    const std::string marker = x.substr(0, x.size() - 2);
+    if (layout.name(i + 1) != marker + ".y" || layout.name(i + 2) != marker + ".area") {
+      throw std::invalid_argument("tracks layout: expected " + marker + ".y and " + marker +
+                                  ".area after " + x);
+    }
+    markers.push_back(marker);
+  }
+  return markers;
+}
+
+ChannelLayout tracksLayout(const std::vector<std::string>& markers) {
+  std::vector<std::string> names;
+  names.reserve(markers.size() * 3);
+  for (const auto& m : markers) {
+    names.push_back(m + ".x");
+    names.push_back(m + ".y");
+    names.push_back(m + ".area");
+  }
+  return ChannelLayout(std::move(names));
+}
+
+void writeTracksCsv(const Clip& tracks, const fs::path& path) {
+  const std::vector<std::string> markers = trackMarkers(tracks.channels());
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "frame,time_ms,marker,x,y,area,state\n";
+    for (std::size_t f = 0; f < tracks.size(); ++f) {
+      const Frame& frame = tracks[f];
+      for (std::size_t m = 0; m < markers.size(); ++m) {
+        const std::size_t c = m * 3;
+        out << f << ',' << frame.time_ms << ',' << markers[m] << ','
+            << formatNumber(frame.values[c]) << ',' << formatNumber(frame.values[c + 1]) << ','
+            << formatNumber(frame.values[c + 2]) << ',' << toString(frame.states[c]) << '\n';
+      }
+    }
+  });
+}
+
+Clip readTracksCsv(const fs::path& path) {
+  CsvReader csv(path);
+  csv.requireHeader(kTracksHeader);
+
+  struct Row {
+    std::int64_t frame, time_ms;
+    std::string marker;
+    double x, y, area;
+    ValueState state;
+  };
+  std::vector<Row> rows;
+  std::vector<std::string> markers;
+  std::unordered_map<std::string, std::size_t> marker_index;
+  while (csv.next()) {
+    Row row{csv.integer(0), csv.integer(1), std::string(csv.field(2)), csv.number(3),
+            csv.number(4),  csv.number(5),  ValueState::observed};
+    const auto state = valueStateFromString(csv.field(6));
+    if (!state || *state == ValueState::missing) {
+      csv.fail("state '" + std::string(csv.field(6)) +
+               "' is not one of found, interpolated, lost, hidden");
+    }
+    row.state = *state;
+    if (row.marker.empty()) csv.fail("the marker name is empty");
+    if (marker_index.emplace(row.marker, markers.size()).second) markers.push_back(row.marker);
+    rows.push_back(std::move(row));
+  }
+  if (rows.empty()) throw InputError(path.string() + ": no rows after the header");
+
+  Clip clip(tracksLayout(markers));
+  const std::size_t per_frame = markers.size();
+  if (rows.size() % per_frame != 0) {
+    throw InputError(path.string() + ": " + std::to_string(rows.size()) + " rows for " +
+                     std::to_string(per_frame) +
+                     " markers; every frame needs one row per marker");
+  }
+  clip.reserve(rows.size() / per_frame);
+  for (std::size_t start = 0; start < rows.size(); start += per_frame) {
+    const Row& first = rows[start];
+    const auto expected_frame = static_cast<std::int64_t>(start / per_frame);
+    if (first.frame != expected_frame) {
+      throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                       " found where frame " + std::to_string(expected_frame) +
+                       " was expected; frames must be numbered 0, 1, 2, ... with one row per "
+                       "marker each");
+    }
+    Frame frame(first.time_ms, per_frame * 3);
+    std::vector<bool> seen(per_frame, false);
+    for (std::size_t k = 0; k < per_frame; ++k) {
+      const Row& row = rows[start + k];
+      if (row.frame != first.frame || row.time_ms != first.time_ms) {
+        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                         " has rows with different frame numbers or times");
+      }
+      const std::size_t m = marker_index.at(row.marker);
+      if (seen[m]) {
+        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                         " lists marker '" + row.marker + "' twice");
+      }
+      seen[m] = true;
+      frame.set(m * 3, row.x, row.state);
+      frame.set(m * 3 + 1, row.y, row.state);
+      frame.set(m * 3 + 2, row.area, row.state);
+    }
+    if (!clip.empty() && frame.time_ms <= clip.endMs()) {
+      throw InputError(path.string() + ": frame " + std::to_string(first.frame) + " at " +
+                       std::to_string(frame.time_ms) + " ms does not come after the previous "
+                       "frame's " + std::to_string(clip.endMs()) + " ms");
+    }
+    clip.append(std::move(frame));
+  }
+  return clip;
+}
+
+void writeWideCsv(const Clip& clip, const fs::path& path) {
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << "time_ms";
+    for (const auto& name : clip.channels().names()) out << ',' << name;
+    out << '\n';
+    for (const Frame& frame : clip.frames()) {
+      out << frame.time_ms;
+      for (std::size_t c = 0; c < frame.size(); ++c) {
+        out << ',';
+        if (frame.isReal(c)) out << formatNumber(frame.values[c]);
+      }
+      out << '\n';
+    }
+  });
+}
+
+Clip readWideCsv(const fs::path& path) {
+  CsvReader csv(path);
+  const auto& header = csv.header();
+  if (header.empty() || header[0] != "time_ms") {
+    throw InputError(path.string() + ": the first column must be 'time_ms'");
+  }
+  std::vector<std::string> names(header.begin() + 1, header.end());
+  Clip clip;
+  try {
+    clip = Clip(ChannelLayout(names));
+  } catch (const std::invalid_argument& e) {
+    throw InputError(path.string() + ": " + e.what());
+  }
+  while (csv.next()) {
+    Frame frame(csv.integer(0), names.size());
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      if (!csv.isEmpty(c + 1)) frame.set(c, csv.number(c + 1));
+    }
+    if (!clip.empty() && frame.time_ms <= clip.endMs()) {
+      csv.fail("time " + std::to_string(frame.time_ms) + " ms does not come after " +
+               std::to_string(clip.endMs()) + " ms");
+    }
+    clip.append(std::move(frame));
+  }
+  return clip;
+}
+
+}  // namespace ilme

@@ -1,0 +1,1 @@
+ilme_layer(sensors DEPS ilme_model ilme_filters ilme_media Qt6::Core)

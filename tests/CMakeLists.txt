@@ -1,0 +1,36 @@
+# One Catch2 executable per layer (tests/LAYER/*.cpp), each test case registered with CTest.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(ilme_catch_main STATIC catch_main.cpp)
+target_link_libraries(ilme_catch_main PUBLIC Catch2::Catch2)
+
+# ilme_test(LAYER DEPS dep... [ENV var=value...]): test_LAYER from tests/LAYER/*.cpp.
+function(ilme_test layer)
+  cmake_parse_arguments(T "" "" "DEPS;ENV" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp")
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${layer} ${sources})
+  target_link_libraries(test_${layer} PRIVATE ilme_catch_main ${T_DEPS})
+  add_dependencies(test_${layer} ilme)
+  target_include_directories(test_${layer} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(test_${layer} PRIVATE
+    ILME_SHARED_DATA_DIR="${ILME_SHARED_DATA_DIR}"
+    ILME_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+    ILME_BINARY="$<TARGET_FILE:ilme>")
+  ilme_warnings(test_${layer})
+  catch_discover_tests(test_${layer} TEST_PREFIX "${layer}: "
+    PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${T_ENV}")
+endfunction()
+
+foreach(layer IN LISTS ILME_LAYERS ITEMS app)
+  if(TARGET ilme_${layer} OR layer STREQUAL "app")
+    set(deps)
+    if(TARGET ilme_${layer})
+      set(deps ilme_${layer})
+    endif()
+    ilme_test(${layer} DEPS ${deps})
+  endif()
+endforeach()
