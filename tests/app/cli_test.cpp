@@ -1,0 +1,79 @@
+#include <sys/wait.h>
+
+#include <array>
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <string>
+
+namespace {
+
+struct Run {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+Run runIlme(const std::string& args) {
+  const std::string command = std::string(ILME_BINARY) + " " + args + " 2>&1";
+  Run run;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) run.output += buffer.data();
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("ilme --help lists the commands and exits 0") {
+  const Run run = runIlme("--help");
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.output, Catch::Contains("Commands:") && Catch::Contains("version"));
+}
+
+TEST_CASE("ilme --version prints the version") {
+  const Run run = runIlme("--version");
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.output, Catch::StartsWith("ilme 0."));
+}
+
+TEST_CASE("an unknown command is a usage error with exit code 2") {
+  const Run run = runIlme("frobnicate");
+  CHECK(run.exit_code == 2);
+  CHECK_THAT(run.output, Catch::Contains("unknown command 'frobnicate'"));
+}
+
+TEST_CASE("an unknown top-level option is a usage error with exit code 2") {
+  const Run run = runIlme("--frobnicate");
+  CHECK(run.exit_code == 2);
+  CHECK_THAT(run.output, Catch::Contains("unknown option"));
+}
+
+TEST_CASE("every command answers --help with exit code 0") {
+  const Run list = runIlme("--help");
+  const auto start = list.output.find("Commands:\n");
+  REQUIRE(start != std::string::npos);
+  const auto end = list.output.find("\n\n", start);
+  std::size_t pos = start + 10;
+  int commands = 0;
+  while (pos < end) {
+    const auto line_end = list.output.find('\n', pos);
+    const std::string line = list.output.substr(pos, line_end - pos);
+    pos = line_end + 1;
+    const auto name_start = line.find_first_not_of(' ');
+    const std::string name = line.substr(name_start, line.find(' ', name_start) - name_start);
+    INFO("command " << name);
+    const Run help = runIlme(name + " --help");
+    CHECK(help.exit_code == 0);
+    CHECK_THAT(help.output, Catch::Contains("Usage:"));
+    ++commands;
+  }
+  CHECK(commands >= 1);
+}
+
+TEST_CASE("an unknown option of a command is a usage error with exit code 2") {
+  const Run run = runIlme("version --no-such-option");
+  CHECK(run.exit_code == 2);
+  CHECK_THAT(run.output, Catch::Contains("no-such-option"));
+}
