@@ -1,0 +1,58 @@
+// The project file (JSON `ilme-project` version 1, docs/formats.md "Project file"): everything
+// `ilme process` needs to turn one shoot's footage into animation takes with no user action.
+// Relative paths in the file are relative to the file's folder; loadProject makes them absolute.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ilme/pipeline/cut_list.hpp"
+
+namespace ilme::pipeline {
+
+struct ProjectSources {
+  std::filesystem::path video;                 // the helmet phone's video (its audio is used)
+  std::vector<std::filesystem::path> sensors;  // sensor logs; empty = no head motion
+  std::string sensor_format = "auto";          // see `ilme head --help`
+  std::optional<std::filesystem::path> audio;  // another audio file instead of the video's own
+};
+
+struct HeadSettings {
+  std::string mode = "auto";   // tilt | imu6 | imu9 | auto (imu9 when a magnetometer is logged)
+  std::string sync = "auto";   // auto (taps, falling back to offset_ms) | offset
+  std::int64_t offset_ms = 500;  // sensor log start minus video start; thesis phone: ~500 ms
+  std::string mounting;          // empty = the default mounting (docs/head.md)
+};
+
+struct MarkerFilterSettings {
+  std::string smoothing = "one-euro";  // one-euro | moving-average | none
+  int moving_average_window = 2;       // samples each side (thesis: 2)
+  double one_euro_min_cutoff_hz = 1.0; // lower = less jitter at rest, more lag
+  double one_euro_beta = 0.02;         // higher = less lag in fast motion
+};
+
+struct Project {
+  std::filesystem::path file;  // where it was loaded from (empty for a new project)
+  std::string name;
+  ProjectSources sources;
+  std::filesystem::path calibration;  // calibration.json (`ilme calibrate`)
+  std::filesystem::path rig;          // rig profile; empty = the default rig in assets/
+  std::optional<std::filesystem::path> cut_list_file;  // CSV or EDL, or else:
+  CutList inline_cuts;  // takes written in the project file itself
+  HeadSettings head;
+  MarkerFilterSettings filters;
+  std::filesystem::path output_dir;  // where `ilme process` writes; empty = beside the file
+};
+
+// Reads and checks a project; throws InputError naming the file and the field.
+Project loadProject(const std::filesystem::path& path);
+// The project's takes: the cut list file (EDL timecodes at `video_fps`) or the inline takes; with
+// neither, one take "full" spanning the whole video.
+CutList resolveCuts(const Project& project, double video_fps, std::int64_t video_duration_ms);
+// Writes atomically; paths are stored relative to the file's folder where they lie beneath it.
+void saveProject(const Project& project, const std::filesystem::path& path);
+
+}  // namespace ilme::pipeline

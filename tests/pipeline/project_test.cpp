@@ -1,0 +1,83 @@
+#include <catch2/catch.hpp>
+
+#include "ilme/pipeline/project.hpp"
+#include "test_support.hpp"
+
+using namespace ilme;
+using namespace ilme::pipeline;
+
+namespace {
+
+const char* kProject = R"({
+  "format": "ilme-project", "version": 1, "name": "shoot one",
+  "sources": {"video": "media/capture.mp4", "sensors": ["media/sensors.csv"]},
+  "calibration": "calibration.json",
+  "takes": [{"name": "hello", "start": 1.0, "end": 3.5}],
+  "head": {"mode": "imu9", "offset_ms": 480},
+  "filters": {"smoothing": "moving-average", "moving_average_window": 3}
+})";
+
+}  // namespace
+
+TEST_CASE("a project file resolves its paths against its own folder") {
+  test::TempDir dir;
+  test::writeText(dir / "shoot.json", kProject);
+  const Project p = loadProject(dir / "shoot.json");
+  CHECK(p.name == "shoot one");
+  CHECK(p.sources.video == dir.path() / "media" / "capture.mp4");
+  REQUIRE(p.sources.sensors.size() == 1);
+  CHECK(p.calibration == dir.path() / "calibration.json");
+  CHECK(p.head.mode == "imu9");
+  CHECK(p.head.offset_ms == 480);
+  CHECK(p.head.sync == "auto");
+  CHECK(p.filters.smoothing == "moving-average");
+  CHECK(p.filters.moving_average_window == 3);
+  REQUIRE(p.inline_cuts.takes.size() == 1);
+  CHECK(p.inline_cuts.takes[0].end_ms == 3500);
+}
+
+TEST_CASE("a saved project loads back the same") {
+  test::TempDir dir;
+  test::writeText(dir / "shoot.json", kProject);
+  const Project p = loadProject(dir / "shoot.json");
+  saveProject(p, dir / "copy.json");
+  const Project back = loadProject(dir / "copy.json");
+  CHECK(back.sources.video == p.sources.video);
+  CHECK(back.calibration == p.calibration);
+  CHECK(back.inline_cuts.takes[0].name == "hello");
+  CHECK(back.head.offset_ms == 480);
+  CHECK(back.filters.moving_average_window == 3);
+  CHECK(test::readText(dir / "copy.json").find("\"media/capture.mp4\"") != std::string::npos);
+}
+
+TEST_CASE("without a cut list a project has one take spanning the whole video") {
+  test::TempDir dir;
+  test::writeText(dir / "p.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4"},"calibration":"c.json"})");
+  const CutList cuts = resolveCuts(loadProject(dir / "p.json"), 30, 12345);
+  REQUIRE(cuts.takes.size() == 1);
+  CHECK(cuts.takes[0].name == "full");
+  CHECK(cuts.takes[0].end_ms == 12345);
+}
+
+TEST_CASE("a project's take beyond the end of the video is refused") {
+  test::TempDir dir;
+  test::writeText(dir / "shoot.json", kProject);
+  CHECK_THROWS_WITH(resolveCuts(loadProject(dir / "shoot.json"), 30, 2000),
+                    Catch::Contains("'hello' ends at 3.5 s"));
+}
+
+TEST_CASE("a project with a bad field is refused naming the field") {
+  test::TempDir dir;
+  test::writeText(dir / "a.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4"},"calibration":"c.json","head":{"mode":"gyro"}})");
+  CHECK_THROWS_WITH(loadProject(dir / "a.json"),
+                    Catch::Contains("a.json") && Catch::Contains("head.mode") &&
+                        Catch::Contains("imu9"));
+  test::writeText(dir / "b.json", R"({"format":"ilme-project","version":1,"calibration":"c"})");
+  CHECK_THROWS_WITH(loadProject(dir / "b.json"), Catch::Contains("sources.video"));
+  test::writeText(dir / "c.json", R"({"format":"ilme-project","version":7})");
+  CHECK_THROWS_WITH(loadProject(dir / "c.json"), Catch::Contains("version 7"));
+  test::writeText(dir / "d.json", "{ broken");
+  CHECK_THROWS_WITH(loadProject(dir / "d.json"), Catch::Contains("not valid JSON"));
+}
