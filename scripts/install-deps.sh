@@ -11,6 +11,8 @@ packages=(
   libopencv-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
   libirrlicht-dev libglm-dev catch2 libgl-dev
+  # zip exports of phone sensor apps (src/sensors/zip_archive.cpp inflates with zlib)
+  zlib1g-dev
   # headless running and testing: X server, media tools, Qt Multimedia's GStreamer backend
   xvfb xauth ffmpeg gstreamer1.0-plugins-base gstreamer1.0-plugins-good
 )
