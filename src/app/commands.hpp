@@ -7,5 +7,6 @@
 namespace ilme::app {
 
 int runVersion(const QStringList& args);
+int runHead(const QStringList& args);
 
 }  // namespace ilme::app

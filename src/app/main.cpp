@@ -15,6 +15,7 @@ using ilme::app::Command;
 // The contract names (docs/commands.md); each run function is a thin wrapper over pipeline/.
 const Command kCommands[] = {
     {"version", "show the version", ilme::app::runVersion},
+    {"head", "head rotation from the phone's sensors as a head CSV", ilme::app::runHead},
 };
 
 void printUsage(std::ostream& out) {

@@ -1,0 +1,354 @@
+#include "ilme/sensors/fusion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+#include "ilme/model/csv.hpp"
+
+namespace ilme::sensors {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// exp of a rotation vector.
+glm::dquat quatExp(const glm::dvec3& r) {
+  const double angle = glm::length(r);
+  if (angle < 1e-12) return glm::normalize(glm::dquat(1.0, r.x / 2, r.y / 2, r.z / 2));
+  return glm::angleAxis(angle, r / angle);
+}
+
+// First-order low-pass factor for a step dt with time constant tau.
+double lowpassAlpha(double dt, double tau) { return tau <= 0 ? 1.0 : dt / (tau + dt); }
+
+glm::dvec3 clampLength(const glm::dvec3& v, double max) {
+  const double n = glm::length(v);
+  return n > max ? v * (max / n) : v;
+}
+
+}  // namespace
+
+Status FusionOptions::validate() const {
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!positive(tau_accel_s)) return Status::invalid("tau_accel_s must be positive seconds");
+  if (!positive(tau_mag_s)) return Status::invalid("tau_mag_s must be positive seconds");
+  if (!(accel_lowpass_s >= 0.0)) return Status::invalid("accel_lowpass_s must be 0 or more");
+  if (!positive(accel_reject_m_per_s2)) {
+    return Status::invalid("accel_reject_m_per_s2 must be positive");
+  }
+  if (!(mag_norm_tolerance > 0.0 && mag_dip_tolerance_deg > 0.0)) {
+    return Status::invalid("magnetic tolerances must be positive");
+  }
+  if (!(rest_gyro_deg_per_s > 0 && rest_accel_m_per_s2 > 0 && rest_min_s >= 0 &&
+        tau_bias_rest_s > 0 && bias_gain_motion >= 0 && max_bias_deg_per_s >= 0)) {
+    return Status::invalid("rest detection and bias settings must be positive");
+  }
+  return Status::ok();
+}
+
+std::string FusionDiagnostics::brief() const {
+  const double deg = 180.0 / kPi;
+  return std::string(used_magnetometer ? "imu9" : "imu6") + ": " + std::to_string(samples) +
+         " samples, accelerometer ignored on " + std::to_string(accel_rejected) +
+         ", magnetometer ignored on " + std::to_string(mag_rejected) + ", at rest " +
+         std::to_string(rest_samples) + ", gyro bias (" +
+         formatFixed(gyro_bias_rad_per_s.x * deg, 3) + ", " +
+         formatFixed(gyro_bias_rad_per_s.y * deg, 3) + ", " +
+         formatFixed(gyro_bias_rad_per_s.z * deg, 3) + ") deg/s";
+}
+
+glm::dquat orientationFromGravity(const glm::dvec3& accel, const glm::dvec3* mag) {
+  const glm::dvec3 up = glm::normalize(accel);
+  glm::dvec3 east;
+  if (mag && glm::length(glm::cross(*mag, up)) > 1e-6) {
+    east = glm::normalize(glm::cross(*mag, up));
+  } else {
+    // No north: the sensor's x axis (or y, if x is vertical) made horizontal is east.
+    glm::dvec3 x(1, 0, 0);
+    if (std::abs(glm::dot(x, up)) > 0.9) x = glm::dvec3(0, 1, 0);
+    east = glm::normalize(x - up * glm::dot(x, up));
+  }
+  const glm::dvec3 north = glm::cross(up, east);
+  // Rows of world_from_sensor are the world axes in sensor coordinates; glm is column-major.
+  const glm::dmat3 sensor_from_world(east, north, up);
+  return glm::normalize(glm::quat_cast(glm::transpose(sensor_from_world)));
+}
+
+OrientationFusion::OrientationFusion(const FusionOptions& options) : options_(options) {
+  throwIfInvalid(options_.validate(), "fusion options");
+}
+
+void OrientationFusion::reset(const glm::dquat& world_from_sensor, const glm::dvec3& bias) {
+  q_ = glm::normalize(world_from_sensor);
+  bias_ = bias;
+  lp_ready_ = false;
+  rest_time_s_ = 0.0;
+  accel_reject_left_s_ = 0.0;
+  mag_disturbed_s_ = 0.0;
+}
+
+void OrientationFusion::initialize(const glm::dvec3& accel, const glm::dvec3* mag) {
+  reset(orientationFromGravity(accel, options_.use_magnetometer ? mag : nullptr), bias_);
+}
+
+void OrientationFusion::update(const ImuSample& s, double dt) {
+  ++diag_.samples;
+  dt = std::clamp(dt, 0.0, 0.2);
+
+  // Rest detection on the raw gyroscope and accelerometer.
+  if (s.has_gyro) {
+    if (!lp_ready_) gyro_lp_ = s.gyro_rad_per_s;
+    gyro_lp_ += (s.gyro_rad_per_s - gyro_lp_) * lowpassAlpha(dt, 0.1);
+  }
+  if (s.has_accel) {
+    if (!lp_ready_) accel_lp_sensor_ = s.accel_m_per_s2;
+    accel_lp_sensor_ += (s.accel_m_per_s2 - accel_lp_sensor_) * lowpassAlpha(dt, 0.5);
+  }
+  const bool steady =
+      s.has_gyro && s.has_accel && glm::length(gyro_lp_) < options_.rest_gyro_deg_per_s * kDeg &&
+      glm::length(s.accel_m_per_s2 - accel_lp_sensor_) < options_.rest_accel_m_per_s2;
+  rest_time_s_ = steady ? rest_time_s_ + dt : 0.0;
+  const bool rest = atRest();
+  if (rest) {
+    ++diag_.rest_samples;
+    bias_ += (gyro_lp_ - bias_) * lowpassAlpha(dt, options_.tau_bias_rest_s);
+  }
+
+  // Strapdown integration.
+  if (s.has_gyro) q_ = glm::normalize(q_ * quatExp((s.gyro_rad_per_s - bias_) * dt));
+
+  // Tilt: low-pass gravity in the world frame, turn "up" toward it.
+  if (s.has_accel) {
+    const double norm = glm::length(s.accel_m_per_s2);
+    if (std::abs(norm - kStandardGravity) > options_.accel_reject_m_per_s2) {
+      accel_reject_left_s_ = options_.accel_reject_hold_s;
+    }
+    const bool rejected = accel_reject_left_s_ > 0.0;
+    accel_reject_left_s_ -= dt;
+    const glm::dvec3 a_world = q_ * s.accel_m_per_s2;
+    if (!lp_ready_) accel_lp_world_ = a_world;
+    if (rejected) {
+      ++diag_.accel_rejected;
+    } else {
+      accel_lp_world_ += (a_world - accel_lp_world_) * lowpassAlpha(dt, options_.accel_lowpass_s);
+      const glm::dvec3 g = glm::normalize(accel_lp_world_);
+      const glm::dvec3 axis = glm::cross(g, glm::dvec3(0, 0, 1));
+      const double sin_angle = glm::length(axis);
+      if (sin_angle > 1e-12) {
+        const double angle = std::atan2(sin_angle, g.z);
+        const double tau = rest ? options_.tau_accel_s / 3.0 : options_.tau_accel_s;
+        const double step = angle * std::min(1.0, dt / tau);
+        const glm::dvec3 r_world = axis / sin_angle * step;
+        q_ = glm::normalize(quatExp(r_world) * q_);
+        accel_lp_world_ = quatExp(r_world) * accel_lp_world_;
+        if (!rest && options_.bias_gain_motion > 0.0) {
+          const glm::dvec3 e_sensor = glm::conjugate(q_) * (axis / sin_angle * angle);
+          bias_ -= e_sensor * (options_.bias_gain_motion * dt);
+        }
+      }
+    }
+  }
+
+  // Heading from the magnetometer's horizontal part.
+  if (options_.use_magnetometer && s.has_mag) {
+    diag_.used_magnetometer = true;
+    const glm::dvec3 m_world = q_ * s.mag_ut;
+    const double norm = glm::length(m_world);
+    const double dip = norm > 1e-9 ? std::asin(std::clamp(-m_world.z / norm, -1.0, 1.0)) : 0.0;
+    if (!mag_ref_ready_ && norm > 1e-9) {
+      mag_ref_norm_ut_ = norm, mag_ref_dip_rad_ = dip, mag_ref_ready_ = true;
+    }
+    const bool disturbed =
+        std::abs(norm - mag_ref_norm_ut_) > options_.mag_norm_tolerance * mag_ref_norm_ut_ ||
+        std::abs(dip - mag_ref_dip_rad_) > options_.mag_dip_tolerance_deg * kDeg;
+    if (disturbed) {
+      ++diag_.mag_rejected;
+      // A field that stays changed but steady for long is the new environment.
+      if (mag_disturbed_s_ == 0.0 ||
+          std::abs(norm - mag_candidate_norm_) >
+              options_.mag_norm_tolerance * mag_candidate_norm_ ||
+          std::abs(dip - mag_candidate_dip_) > options_.mag_dip_tolerance_deg * kDeg) {
+        mag_candidate_norm_ = norm, mag_candidate_dip_ = dip, mag_disturbed_s_ = dt;
+      } else {
+        mag_disturbed_s_ += dt;
+      }
+      if (mag_disturbed_s_ > options_.mag_reaccept_s) {
+        mag_ref_norm_ut_ = mag_candidate_norm_, mag_ref_dip_rad_ = mag_candidate_dip_;
+        mag_disturbed_s_ = 0.0;
+      }
+    } else {
+      mag_disturbed_s_ = 0.0;
+      const double a_ref = lowpassAlpha(dt, 30.0);
+      mag_ref_norm_ut_ += (norm - mag_ref_norm_ut_) * a_ref;
+      mag_ref_dip_rad_ += (dip - mag_ref_dip_rad_) * a_ref;
+      const double horizontal = std::hypot(m_world.x, m_world.y);
+      if (horizontal > 1e-3 * norm) {
+        // Angle from north to the field's horizontal part, positive toward east.
+        const double heading_error = std::atan2(m_world.x, m_world.y);
+        const double step = heading_error * std::min(1.0, dt / options_.tau_mag_s);
+        q_ = glm::normalize(quatExp(glm::dvec3(0, 0, step)) * q_);
+        if (!rest && options_.bias_gain_motion > 0.0) {
+          const glm::dvec3 e_sensor = glm::conjugate(q_) * glm::dvec3(0, 0, heading_error);
+          bias_ -= e_sensor * (options_.bias_gain_motion * dt);
+        }
+      }
+    }
+  }
+  bias_ = clampLength(bias_, options_.max_bias_deg_per_s * kDeg);
+  lp_ready_ = true;
+  diag_.gyro_bias_rad_per_s = bias_;
+}
+
+std::optional<glm::dvec3> fitMagnetometerOffset(const std::vector<ImuSample>& samples) {
+  // Linear least squares: 2 m.c + (r^2 - |c|^2) = |m|^2, unknowns c and d = r^2 - |c|^2.
+  double ata[4][4] = {}, atb[4] = {};
+  std::vector<glm::dvec3> m;
+  for (const ImuSample& s : samples) {
+    if (s.has_mag) m.push_back(s.mag_ut);
+  }
+  if (m.size() < 100) return std::nullopt;
+  for (const glm::dvec3& v : m) {
+    const double row[4] = {2 * v.x, 2 * v.y, 2 * v.z, 1.0};
+    const double b = glm::dot(v, v);
+    for (int i = 0; i < 4; ++i) {
+      atb[i] += row[i] * b;
+      for (int j = 0; j < 4; ++j) ata[i][j] += row[i] * row[j];
+    }
+  }
+  // Gaussian elimination with partial pivoting.
+  double x[4];
+  for (int c = 0; c < 4; ++c) {
+    int pivot = c;
+    for (int r = c + 1; r < 4; ++r) {
+      if (std::abs(ata[r][c]) > std::abs(ata[pivot][c])) pivot = r;
+    }
+    if (std::abs(ata[pivot][c]) < 1e-9) return std::nullopt;
+    std::swap(ata[c], ata[pivot]);
+    std::swap(atb[c], atb[pivot]);
+    for (int r = c + 1; r < 4; ++r) {
+      const double f = ata[r][c] / ata[c][c];
+      for (int k = c; k < 4; ++k) ata[r][k] -= f * ata[c][k];
+      atb[r] -= f * atb[c];
+    }
+  }
+  for (int r = 3; r >= 0; --r) {
+    double v = atb[r];
+    for (int k = r + 1; k < 4; ++k) v -= ata[r][k] * x[k];
+    x[r] = v / ata[r][r];
+  }
+  const glm::dvec3 c(x[0], x[1], x[2]);
+  const double r2 = x[3] + glm::dot(c, c);
+  if (!(r2 > 0)) return std::nullopt;
+  const double r = std::sqrt(r2);
+  if (r < 15.0 || r > 80.0 || glm::length(c) > 0.5 * r) return std::nullopt;
+  // Trust the fit only if the samples cover directions widely and it explains the spread.
+  glm::dvec3 mean(0.0);
+  for (const auto& v : m) mean += glm::normalize(v - c);
+  mean /= double(m.size());
+  if (glm::length(mean) > 0.6) return std::nullopt;  // directions bunched on one side
+  double before = 0, after = 0, mb = 0, ma = 0;
+  for (const auto& v : m) mb += glm::length(v), ma += glm::length(v - c);
+  mb /= double(m.size()), ma /= double(m.size());
+  for (const auto& v : m) {
+    before += std::pow(glm::length(v) - mb, 2), after += std::pow(glm::length(v - c) - ma, 2);
+  }
+  if (after > 0.95 * before) return std::nullopt;
+  return c;
+}
+
+std::vector<glm::dquat> estimateOrientation(const std::vector<ImuSample>& input,
+                                            const FusionOptions& options,
+                                            FusionDiagnostics* diagnostics,
+                                            const Progress& progress) {
+  throwIfInvalid(options.validate(), "fusion options");
+  std::vector<glm::dquat> out(input.size());
+  if (input.empty()) return out;
+  if (std::none_of(input.begin(), input.end(), [](const ImuSample& s) { return s.has_gyro; })) {
+    throw InputError("the sensor log has no gyroscope; imu6 and imu9 need one: use --mode tilt");
+  }
+  if (std::none_of(input.begin(), input.end(), [](const ImuSample& s) { return s.has_accel; })) {
+    throw InputError("the sensor log has no accelerometer; every mode needs one");
+  }
+  std::vector<ImuSample> corrected;
+  std::optional<glm::dvec3> mag_offset;
+  if (options.use_magnetometer && options.mag_hard_iron) mag_offset = fitMagnetometerOffset(input);
+  if (mag_offset) {
+    corrected = input;
+    for (ImuSample& s : corrected) s.mag_ut -= *mag_offset;
+  }
+  const std::vector<ImuSample>& samples = mag_offset ? corrected : input;
+  // Initial state: average of the first 0.5 s of accelerometer (and magnetometer) readings.
+  glm::dvec3 a0(0.0), m0(0.0), g0(0.0);
+  int na = 0, nm = 0, ng = 0;
+  for (const ImuSample& s : samples) {
+    if (s.time_us - samples.front().time_us > 500000) break;
+    if (s.has_accel) a0 += s.accel_m_per_s2, ++na;
+    if (s.has_mag) m0 += s.mag_ut, ++nm;
+    if (s.has_gyro) g0 += s.gyro_rad_per_s, ++ng;
+  }
+  if (na == 0) {
+    for (const ImuSample& s : samples) {
+      if (s.has_accel) {
+        a0 = s.accel_m_per_s2, na = 1;
+        break;
+      }
+    }
+  }
+  const bool mag = options.use_magnetometer && nm > 0;
+  const glm::dvec3 m_avg = nm > 0 ? m0 / double(nm) : glm::dvec3(0.0);
+
+  const std::size_t n = samples.size();
+  auto runForward = [&](OrientationFusion& f, std::vector<glm::dquat>& q) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dt = i == 0 ? 0.0 : (samples[i].time_us - samples[i - 1].time_us) * 1e-6;
+      f.update(samples[i], dt);
+      q[i] = f.world_from_sensor();
+      if ((i & 0xffff) == 0) progress.checkCancelled();
+    }
+  };
+  OrientationFusion first(options);
+  first.initialize(a0 / double(na), mag ? &m_avg : nullptr);
+  if (!options.offline_smoothing) {
+    runForward(first, out);
+    if (diagnostics) *diagnostics = first.diagnostics();
+    if (diagnostics && mag_offset)
+      diagnostics->mag_offset_applied = true, diagnostics->mag_offset_ut = *mag_offset;
+    return out;
+  }
+  std::vector<glm::dquat> pass1(n);
+  runForward(first, pass1);
+  progress.report(1, 3, "fusion");
+
+  // Backward: time reversed, so the gyroscope turns the other way (and its bias flips sign).
+  OrientationFusion backward(options);
+  backward.reset(first.world_from_sensor(), -first.gyroBias());
+  std::vector<glm::dquat> back(n);
+  for (std::size_t k = n; k-- > 0;) {
+    ImuSample s = samples[k];
+    s.gyro_rad_per_s = -s.gyro_rad_per_s;
+    const double dt = k + 1 == n ? 0.0 : (samples[k + 1].time_us - samples[k].time_us) * 1e-6;
+    backward.update(s, dt);
+    back[k] = backward.world_from_sensor();
+  }
+  progress.report(2, 3, "fusion");
+
+  OrientationFusion second(options);
+  second.reset(backward.world_from_sensor(), -backward.gyroBias());
+  runForward(second, out);
+  for (std::size_t i = 0; i < n; ++i) {
+    glm::dquat b = back[i];
+    if (glm::dot(out[i], b) < 0) b = -b;
+    out[i] = glm::normalize(glm::slerp(out[i], b, 0.5));
+  }
+  progress.report(3, 3, "fusion");
+  if (diagnostics) *diagnostics = second.diagnostics();
+  if (diagnostics && mag_offset)
+    diagnostics->mag_offset_applied = true, diagnostics->mag_offset_ut = *mag_offset;
+  (void)g0, (void)ng;
+  return out;
+}
+
+}  // namespace ilme::sensors
