@@ -16,6 +16,8 @@ using ilme::app::Command;
 const Command kCommands[] = {
     {"version", "show the version", ilme::app::runVersion},
     {"head", "head rotation from the phone's sensors as a head CSV", ilme::app::runHead},
+    {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},
+    {"demo", "run the bundled default capture through the pipeline", ilme::app::runDemo},
 };
 
 void printUsage(std::ostream& out) {

@@ -1,0 +1,99 @@
+// `ilme synth -o DIR [...]`: a synthetic capture with its ground truth.
+#include "cli.hpp"
+#include "commands.hpp"
+#include "ilme/synth/capture.hpp"
+
+namespace ilme::app {
+
+namespace {
+synth::HeadMotion headMotionFrom(const std::string& name) {
+  if (name == "rest") return synth::HeadMotion::rest;
+  if (name == "slow") return synth::HeadMotion::slow;
+  if (name == "fast") return synth::HeadMotion::fast;
+  if (name == "walk") return synth::HeadMotion::walk;
+  throw UsageError{"--head-motion '" + name + "' must be rest, slow, fast or walk"};
+}
+}  // namespace
+
+int runSynth(const QStringList& args) {
+  QCommandLineParser parser;
+  setupParser(parser,
+              "Render a synthetic helmet-phone capture (H.264 video with sound, sensor log) and\n"
+              "its ground truth (marker tracks, head rotation, calibration and tap times) into\n"
+              "DIR. The same options give byte-identical files. See docs/synth.md.");
+  const synth::CaptureOptions d;
+  parser.addOptions({
+      {{"o", "output"}, "Folder to write (created if needed).", "DIR"},
+      {"seed", "Random seed of the performance, face and noise.", "N", QString::number(d.seed)},
+      {"duration", "Video length in seconds.", "S", QString::number(d.duration_s)},
+      {"fps", "Frame rate (the mean rate with --vfr).", "F", QString::number(d.fps)},
+      {"size",
+       "Coded picture size (a phone's video setting); the displayed image is HxW with "
+       "--rotation 90 or 270.",
+       "WxH", "1280x720"},
+      {"vfr", "Variable frame rate (jittered intervals, dropped frames)."},
+      {"rotation", "Display-rotation tag, degrees clockwise: 0, 90 (portrait phone), 180, 270.",
+       "DEG", "0"},
+      {"noise", "Sensor noise, standard deviation in luma levels.", "LEVELS",
+       QString::number(d.face.noise_luma)},
+      {"lighting", "Lighting gradient: 0 even .. 1 one side half as bright.", "G",
+       QString::number(d.face.lighting_gradient)},
+      {"brightness", "Skin brightness facing the camera, luma levels.", "LUMA",
+       QString::number(d.face.face_luma)},
+      {"marker-size", "Marker blob size factor (1 = about 150 px2 at 720p).", "K",
+       QString::number(d.face.marker_size)},
+      {"exposure", "Shutter time in ms (motion blur of the markers); 0 = sharp.", "MS",
+       QString::number(d.face.exposure_ms)},
+      {"wobble", "Helmet wobble amplitude in px at 720p.", "PX", QString::number(d.face.wobble_px)},
+      {"crf", "x264 quality, 0 (lossless) .. 51; lower keeps markers crisper.", "N",
+       QString::number(d.crf)},
+      {"preset", "x264 preset (ultrafast .. veryslow).", "NAME", QString::fromStdString(d.preset)},
+      {"b-frames", "Consecutive B-frames, 0..4.", "N", QString::number(d.b_frames)},
+      {"sensor-lead", "The sensor log starts this many ms before the video.", "MS",
+       QString::number(d.sensor_lead_ms)},
+      {"head-motion", "Head script of the sensor log: rest, slow, fast, walk.", "NAME", "slow"},
+      {"no-audio", "Write no audio track."},
+      {"no-sensors", "Write no sensor log and no head truth."},
+      {"layout", "Marker layout file (default: the bundled thesis-12).", "FILE"},
+  });
+  if (auto done = parseArguments(parser, args)) return *done;
+  return runGuarded("synth", [&]() {
+    if (!parser.isSet("output")) throw UsageError{"-o DIR is required"};
+    requirePositional(parser, 0, "no positional arguments");
+    synth::CaptureOptions options;
+    options.seed = static_cast<std::uint64_t>(optionInt(parser, "seed"));
+    options.duration_s = optionDouble(parser, "duration");
+    options.fps = optionDouble(parser, "fps");
+    const auto [width, height] = optionSize(parser, "size");
+    options.width = width;
+    options.height = height;
+    options.vfr = parser.isSet("vfr");
+    options.rotation_deg = static_cast<int>(optionInt(parser, "rotation"));
+    options.face.noise_luma = optionDouble(parser, "noise");
+    options.face.lighting_gradient = optionDouble(parser, "lighting");
+    options.face.face_luma = optionDouble(parser, "brightness");
+    options.face.marker_size = optionDouble(parser, "marker-size");
+    options.face.exposure_ms = optionDouble(parser, "exposure");
+    options.face.wobble_px = optionDouble(parser, "wobble");
+    options.crf = static_cast<int>(optionInt(parser, "crf"));
+    options.preset = optionString(parser, "preset");
+    options.b_frames = static_cast<int>(optionInt(parser, "b-frames"));
+    options.sensor_lead_ms = optionInt(parser, "sensor-lead");
+    options.head_motion = headMotionFrom(optionString(parser, "head-motion"));
+    options.audio = !parser.isSet("no-audio");
+    options.sensors = !parser.isSet("no-sensors");
+    if (parser.isSet("layout")) options.layout_file = optionPath(parser, "layout");
+    if (Status status = options.validate(); !status) throw UsageError{status.message()};
+
+    ProgressLine line("synth");
+    const synth::CaptureSummary summary =
+        synth::generateCapture(options, optionPath(parser, "output"), line.progress());
+    line.finish();
+    say("synth: " + summary.brief());
+    say("wrote " + (summary.folder / "capture.mp4").string() + " and " +
+        (summary.folder / "truth").string() + "/");
+    return kExitOk;
+  });
+}
+
+}  // namespace ilme::app
