@@ -1,0 +1,97 @@
+// MarkerDetector: the bright regions of one luma image, as marker candidates (thesis §6, [3.4.4]).
+//
+// Retro-reflective markers lit by the phone's light are the brightest spots of the image. The
+// detector
+//   1. binarises the luma image: by default with a local (adaptive) threshold, a pixel is
+//      foreground when luma > mean of the block_size_px x block_size_px window around it + offset
+//      (OpenCV's adaptiveThreshold, ADAPTIVE_THRESH_MEAN_C, with C = -offset), which tolerates
+//      uneven lighting; or with one global threshold, luma > global_threshold;
+//   2. finds the outer contours of the foreground regions (findContours) and their oriented boxes
+//      (minAreaRect);
+//   3. drops regions smaller than the minimum area (25 px² at 720p in the thesis: glints in eyes
+//      and glasses), scaled with the image so the same option works at 1080p;
+//   4. measures each region: centre, area, oriented box, mean and peak luma, elongation.
+//
+// Coordinates are in the image given (the displayed, rotation-applied video frame), origin
+// top-left, with pixel centres at integer coordinates (the top-left pixel's centre is (0, 0), as
+// OpenCV). The default centre is intensity weighted: sum(w * p) / sum(w) over the region's pixels p
+// with w = luma(p) - threshold(p), so the faint rim counts little and the result is sub-pixel. The
+// thesis's position (the region's largest x, and the middle of its rows) is an option.
+//
+// A detector keeps scratch buffers between calls: use one per thread.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <opencv2/core/mat.hpp>
+#include <optional>
+#include <vector>
+
+#include "ilme/markers/candidate.hpp"
+#include "ilme/media/video_source.hpp"
+#include "ilme/model/status.hpp"
+
+namespace ilme::markers {
+
+enum class ThresholdMode {
+  kAdaptiveMean,  // luma > local mean + offset (thesis default)
+  kGlobal,        // luma > global_threshold
+};
+
+enum class CentreMethod {
+  kIntensityWeighted,  // sub-pixel, weight luma - threshold (default)
+  kThesis,             // the thesis's: largest x of the region, middle of its rows
+};
+
+// A rectangle of the image, pixels, origin top-left. Parts outside the image are ignored.
+struct RegionOfInterest {
+  int x = 0;
+  int y = 0;
+  int width = 0;
+  int height = 0;
+};
+
+struct DetectorOptions {
+  ThresholdMode threshold = ThresholdMode::kAdaptiveMean;
+  int block_size_px = 41;      // adaptive: window side for the local mean, pixels, odd >= 3;
+                               // default 41; keep it at least twice the largest marker's size
+  double offset = 30.0;        // adaptive: how far above the local mean a marker pixel is, luma
+                               // 0..255; default 30; lower finds dim markers, raises noise
+  int global_threshold = 200;  // global: foreground when luma > this, 0..254; default 200
+  double min_area_px2 = 25.0;  // smallest region kept, pixels² at 720p (the thesis's 25), scaled
+                               // by (shorter image side / 720)²; raise if glints get through
+  double max_area_px2 = 0.0;   // largest region kept, pixels² at 720p, scaled the same way;
+                               // 0 = no limit; set it to reject lamps and windows
+  bool scale_area_with_resolution = true;  // false: the areas are absolute pixels²
+  CentreMethod centre = CentreMethod::kIntensityWeighted;
+  std::optional<RegionOfInterest> roi;  // only look inside this (lights behind the actor)
+
+  Status validate() const;
+  // The area limits in pixels² for an image of this size (after scaling).
+  double minAreaFor(int width, int height) const;
+  double maxAreaFor(int width, int height) const;
+};
+
+class MarkerDetector {
+ public:
+  // Throws InputError when the options do not validate.
+  explicit MarkerDetector(DetectorOptions options = {});
+
+  const DetectorOptions& options() const { return options_; }
+
+  // Candidates of one 8-bit luma image, ordered by y then x (see the header comment).
+  std::vector<Candidate> detect(const std::uint8_t* luma, int width, int height,
+                                std::ptrdiff_t stride);
+  std::vector<Candidate> detect(const cv::Mat& luma);  // CV_8UC1
+  std::vector<Candidate> detect(const media::VideoFrame& frame);
+
+ private:
+  DetectorOptions options_;
+  cv::Mat mean_;
+  cv::Mat excess_;  // luma - threshold, saturated at 0
+  cv::Mat binary_;
+  cv::Mat mask_;
+  std::vector<std::vector<cv::Point>> contours_;
+};
+
+}  // namespace ilme::markers

@@ -1,0 +1,174 @@
+#include "ilme/markers/detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+namespace ilme::markers {
+
+namespace {
+std::string number(double value) {
+  std::string text = std::to_string(value);
+  while (!text.empty() && text.back() == '0') text.pop_back();
+  if (!text.empty() && text.back() == '.') text.pop_back();
+  return text;
+}
+}  // namespace
+
+Status DetectorOptions::validate() const {
+  if (block_size_px < 3 || block_size_px % 2 == 0 || block_size_px > 1001) {
+    return Status::invalid("block_size_px = " + std::to_string(block_size_px) +
+                           ": must be odd, 3 to 1001 (try 41)");
+  }
+  if (!(offset >= 0.0 && offset <= 255.0)) {
+    return Status::invalid("offset = " + number(offset) + ": must be 0 to 255 (try 30)");
+  }
+  if (global_threshold < 0 || global_threshold > 254) {
+    return Status::invalid("global_threshold = " + std::to_string(global_threshold) +
+                           ": must be 0 to 254 (try 200)");
+  }
+  if (!(min_area_px2 >= 0.0) || !std::isfinite(min_area_px2)) {
+    return Status::invalid("min_area_px2 = " + number(min_area_px2) + ": must be >= 0 (try 25)");
+  }
+  if (!(max_area_px2 >= 0.0) || !std::isfinite(max_area_px2) ||
+      (max_area_px2 > 0.0 && max_area_px2 < min_area_px2)) {
+    return Status::invalid("max_area_px2 = " + number(max_area_px2) +
+                           ": must be 0 (no limit) or at least min_area_px2");
+  }
+  if (roi && (roi->width <= 0 || roi->height <= 0 || roi->x < 0 || roi->y < 0)) {
+    return Status::invalid("roi = " + std::to_string(roi->x) + "," + std::to_string(roi->y) + "," +
+                           std::to_string(roi->width) + "," + std::to_string(roi->height) +
+                           ": needs x, y >= 0 and a positive width and height");
+  }
+  return Status::ok();
+}
+
+namespace {
+double areaScale(const DetectorOptions& options, int width, int height) {
+  if (!options.scale_area_with_resolution) return 1.0;
+  const double side = std::min(width, height) / 720.0;
+  return side * side;
+}
+}  // namespace
+
+double DetectorOptions::minAreaFor(int width, int height) const {
+  return min_area_px2 * areaScale(*this, width, height);
+}
+
+double DetectorOptions::maxAreaFor(int width, int height) const {
+  return max_area_px2 * areaScale(*this, width, height);
+}
+
+MarkerDetector::MarkerDetector(DetectorOptions options) : options_(std::move(options)) {
+  throwIfInvalid(options_.validate(), "detector options");
+}
+
+std::vector<Candidate> MarkerDetector::detect(const media::VideoFrame& frame) {
+  return detect(frame.luma.data(), frame.width, frame.height, frame.width);
+}
+
+std::vector<Candidate> MarkerDetector::detect(const cv::Mat& luma) {
+  CV_Assert(luma.type() == CV_8UC1);
+  return detect(luma.data, luma.cols, luma.rows, static_cast<std::ptrdiff_t>(luma.step));
+}
+
+std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int width, int height,
+                                              std::ptrdiff_t stride) {
+  std::vector<Candidate> out;
+  if (width <= 0 || height <= 0) return out;
+  const cv::Mat image(height, width, CV_8UC1, const_cast<std::uint8_t*>(luma),
+                      static_cast<std::size_t>(stride));
+  cv::Rect area(0, 0, width, height);
+  if (options_.roi) {
+    area &= cv::Rect(options_.roi->x, options_.roi->y, options_.roi->width, options_.roi->height);
+    if (area.empty()) return out;
+  }
+  const cv::Mat src = image(area);
+  const double min_area = options_.minAreaFor(width, height);
+  const double max_area = options_.maxAreaFor(width, height);
+
+  // excess = luma - base (saturated at 0); foreground where excess > cut.
+  double cut = 0.0;
+  if (options_.threshold == ThresholdMode::kAdaptiveMean) {
+    cv::boxFilter(src, mean_, CV_8U, cv::Size(options_.block_size_px, options_.block_size_px),
+                  cv::Point(-1, -1), true, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
+    cv::subtract(src, mean_, excess_);
+    cut = options_.offset;
+  } else {
+    cv::subtract(src, cv::Scalar(options_.global_threshold), excess_);
+  }
+  cv::threshold(excess_, binary_, cut, 255, cv::THRESH_BINARY);
+  cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+
+  for (std::size_t i = 0; i < contours_.size(); ++i) {
+    const std::vector<cv::Point>& contour = contours_[i];
+    const cv::Rect box = cv::boundingRect(contour);
+    // A region holds at most its bounding box's pixels: most noise specks stop here.
+    if (static_cast<double>(box.area()) < min_area) continue;
+    mask_.create(box.size(), CV_8UC1);
+    mask_.setTo(0);
+    cv::drawContours(mask_, contours_, static_cast<int>(i), cv::Scalar(255), cv::FILLED, cv::LINE_8,
+                     cv::noArray(), 0, -box.tl());
+
+    std::int64_t count = 0;
+    double sum_luma = 0.0;
+    int peak = 0;
+    double sum_w = 0.0;
+    double sum_wx = 0.0;
+    double sum_wy = 0.0;
+    double sum_x = 0.0;
+    double sum_y = 0.0;
+    int max_x = box.x;
+    for (int y = 0; y < box.height; ++y) {
+      const std::uint8_t* m = mask_.ptr<std::uint8_t>(y);
+      const std::uint8_t* l = src.ptr<std::uint8_t>(box.y + y) + box.x;
+      const std::uint8_t* e = excess_.ptr<std::uint8_t>(box.y + y) + box.x;
+      for (int x = 0; x < box.width; ++x) {
+        if (m[x] == 0) continue;
+        ++count;
+        sum_luma += l[x];
+        peak = std::max<int>(peak, l[x]);
+        const double w = std::max(0.0, e[x] - cut);
+        sum_w += w;
+        sum_wx += w * (box.x + x);
+        sum_wy += w * (box.y + y);
+        sum_x += box.x + x;
+        sum_y += box.y + y;
+        max_x = std::max(max_x, box.x + x);
+      }
+    }
+    const double area_px2 = static_cast<double>(count);
+    if (count == 0 || area_px2 < min_area || (max_area > 0.0 && area_px2 > max_area)) continue;
+
+    Candidate c;
+    if (options_.centre == CentreMethod::kThesis) {
+      c.x = max_x;
+      c.y = box.y + (box.height - 1) / 2.0;
+    } else if (sum_w > 0.0) {
+      c.x = sum_wx / sum_w;
+      c.y = sum_wy / sum_w;
+    } else {
+      c.x = sum_x / count;
+      c.y = sum_y / count;
+    }
+    c.x += area.x;
+    c.y += area.y;
+    c.area_px2 = area_px2;
+    // minAreaRect passes through the outer pixel centres; grow it by one pixel to cover them.
+    const cv::RotatedRect rotated = cv::minAreaRect(contour);
+    c.box_width = rotated.size.width + 1.0;
+    c.box_height = rotated.size.height + 1.0;
+    c.box_angle_deg = rotated.angle;
+    c.mean_luma = sum_luma / count;
+    c.peak_luma = peak;
+    c.elongation = std::max(c.box_width, c.box_height) / std::min(c.box_width, c.box_height);
+    out.push_back(c);
+  }
+  std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) {
+    return a.y != b.y ? a.y < b.y : a.x < b.x;
+  });
+  return out;
+}
+
+}  // namespace ilme::markers

@@ -1,0 +1,211 @@
+#include "ilme/markers/detector.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+#include "ilme/model/status.hpp"
+#include "markers/detect_synthetic.hpp"
+
+using namespace ilme;
+using namespace ilme::markers;
+using ilme::test::Blob;
+using ilme::test::renderMarkers;
+using ilme::test::SyntheticFrame;
+
+namespace {
+
+std::vector<Candidate> run(MarkerDetector& detector, const SyntheticFrame& frame) {
+  return detector.detect(frame.luma.data(), frame.width, frame.height, frame.width);
+}
+
+// Index of the candidate nearest to (x, y) and its distance.
+std::pair<std::size_t, double> nearest(const std::vector<Candidate>& candidates, double x,
+                                       double y) {
+  std::size_t best = 0;
+  double distance = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const double d = std::hypot(candidates[i].x - x, candidates[i].y - y);
+    if (d < distance) {
+      distance = d;
+      best = i;
+    }
+  }
+  return {best, distance};
+}
+
+// Every marker matched to its own candidate within 1.5 px; returns the mean centre error.
+double requireOneCandidatePerMarker(const std::vector<Candidate>& candidates,
+                                    const SyntheticFrame& frame) {
+  REQUIRE(candidates.size() == frame.markers.size());
+  std::vector<bool> used(candidates.size(), false);
+  double sum = 0.0;
+  for (const Blob& marker : frame.markers) {
+    const auto [index, distance] = nearest(candidates, marker.x, marker.y);
+    INFO("marker at " << marker.x << ", " << marker.y);
+    REQUIRE(distance < 1.5);
+    REQUIRE_FALSE(used[index]);
+    used[index] = true;
+    sum += distance;
+  }
+  return sum / frame.markers.size();
+}
+
+}  // namespace
+
+TEST_CASE("the detector finds every synthetic marker with a mean centre error under 0.3 px") {
+  MarkerDetector detector;
+  double worst_mean = 0.0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const SyntheticFrame frame = renderMarkers(1280, 720, 12, seed);
+    const double mean_error = requireOneCandidatePerMarker(run(detector, frame), frame);
+    worst_mean = std::max(worst_mean, mean_error);
+  }
+  CHECK(worst_mean <= 0.3);
+}
+
+TEST_CASE("the detector finds markers at 1080p with the same options") {
+  MarkerDetector detector;
+  const SyntheticFrame frame = renderMarkers(1920, 1080, 12, 11);
+  CHECK(requireOneCandidatePerMarker(run(detector, frame), frame) <= 0.3);
+}
+
+TEST_CASE("the area filter drops glints that the threshold alone would keep") {
+  const SyntheticFrame frame = renderMarkers(1280, 720, 12, 21, /*glints=*/8);
+  DetectorOptions keep_all;
+  keep_all.min_area_px2 = 0.0;
+  MarkerDetector everything(keep_all);
+  CHECK(run(everything, frame).size() == 20);  // the glints are bright enough to be found
+  MarkerDetector detector;                     // 25 px² at 720p
+  requireOneCandidatePerMarker(run(detector, frame), frame);
+}
+
+TEST_CASE("a frame with no markers gives no candidates") {
+  const SyntheticFrame frame = renderMarkers(1280, 720, 0, 5);
+  MarkerDetector detector;
+  CHECK(run(detector, frame).empty());
+  DetectorOptions global;
+  global.threshold = ThresholdMode::kGlobal;
+  global.global_threshold = 120;
+  MarkerDetector global_detector(global);
+  CHECK(run(global_detector, frame).empty());
+}
+
+TEST_CASE("the global threshold finds the same markers on an evenly lit frame") {
+  const SyntheticFrame frame = renderMarkers(1280, 720, 12, 31);
+  DetectorOptions global;
+  global.threshold = ThresholdMode::kGlobal;
+  global.global_threshold = 90;
+  MarkerDetector detector(global);
+  CHECK(requireOneCandidatePerMarker(run(detector, frame), frame) <= 0.3);
+}
+
+TEST_CASE("the region of interest ignores lights outside it and keeps full-image coordinates") {
+  const SyntheticFrame frame = renderMarkers(1280, 720, 12, 41);
+  DetectorOptions options;
+  options.roi = RegionOfInterest{0, 0, 640, 720};
+  MarkerDetector detector(options);
+  const auto candidates = run(detector, frame);
+  std::size_t inside = 0;
+  for (const Blob& b : frame.markers) {
+    // Markers well inside the left half are found at their full-image position.
+    if (b.x < 620) {
+      ++inside;
+      CHECK(nearest(candidates, b.x, b.y).second < 1.0);
+    }
+  }
+  for (const Candidate& c : candidates) CHECK(c.x < 640.0);
+  CHECK(candidates.size() >= inside);
+  CHECK(candidates.size() <= inside + 1);  // one straddling the edge may be cut in two
+}
+
+TEST_CASE("a region of interest outside the image gives no candidates") {
+  const SyntheticFrame frame = renderMarkers(320, 240, 3, 2);
+  DetectorOptions options;
+  options.roi = RegionOfInterest{400, 300, 50, 50};
+  MarkerDetector detector(options);
+  CHECK(run(detector, frame).empty());
+}
+
+TEST_CASE("the thesis position is the region's largest x and the middle of its rows") {
+  SyntheticFrame frame = renderMarkers(640, 480, 0, 3);
+  // A hard-edged bright rectangle: columns 100..109, rows 50..55.
+  for (int y = 50; y <= 55; ++y) {
+    for (int x = 100; x <= 109; ++x) frame.luma[static_cast<std::size_t>(y) * 640 + x] = 230;
+  }
+  DetectorOptions options;
+  options.centre = CentreMethod::kThesis;
+  MarkerDetector thesis(options);
+  const auto t = run(thesis, frame);
+  REQUIRE(t.size() == 1);
+  CHECK(t[0].x == 109.0);
+  CHECK(t[0].y == Approx(52.5));
+  MarkerDetector weighted;
+  const auto w = run(weighted, frame);
+  REQUIRE(w.size() == 1);
+  CHECK(w[0].x == Approx(104.5).margin(0.05));
+  CHECK(w[0].y == Approx(52.5).margin(0.05));
+  // Measurements of the rectangle: 60 pixels, box 10 x 6, all at 230.
+  CHECK(w[0].area_px2 == 60.0);
+  CHECK(std::max(w[0].box_width, w[0].box_height) == Approx(10.0));
+  CHECK(std::min(w[0].box_width, w[0].box_height) == Approx(6.0));
+  CHECK(w[0].elongation == Approx(10.0 / 6.0));
+  CHECK(w[0].peak_luma == 230.0);
+  CHECK(w[0].mean_luma == Approx(230.0));
+}
+
+TEST_CASE("elongation and brightness describe each candidate") {
+  SyntheticFrame frame = renderMarkers(640, 480, 0, 9);
+  std::vector<double> image(frame.luma.begin(), frame.luma.end());
+  ilme::test::addBlob(image, 640, 480, Blob{200.3, 200.7, 3.0, 3.0, 180.0});
+  ilme::test::addBlob(image, 640, 480, Blob{400.6, 300.2, 8.0, 2.5, 180.0});
+  for (std::size_t i = 0; i < image.size(); ++i) {
+    frame.luma[i] = static_cast<std::uint8_t>(std::min(255.0, image[i]));
+  }
+  MarkerDetector detector;
+  const auto candidates = run(detector, frame);
+  REQUIRE(candidates.size() == 2);
+  const Candidate& round = candidates[0];  // ordered by y
+  const Candidate& long_one = candidates[1];
+  CHECK(round.x == Approx(200.3).margin(0.2));
+  CHECK(round.elongation < 1.3);
+  CHECK(long_one.elongation > 2.0);
+  CHECK(round.peak_luma >= 180.0);
+  CHECK(round.mean_luma < round.peak_luma);
+  CHECK(round.mean_luma > 60.0);
+}
+
+TEST_CASE("the minimum area scales with the image's resolution") {
+  DetectorOptions options;
+  CHECK(options.minAreaFor(1280, 720) == Approx(25.0));
+  CHECK(options.minAreaFor(1920, 1080) == Approx(56.25));
+  CHECK(options.minAreaFor(720, 1280) == Approx(25.0));  // portrait: the shorter side counts
+  options.scale_area_with_resolution = false;
+  CHECK(options.minAreaFor(1920, 1080) == Approx(25.0));
+  // A 6x7 = 42 px² square is kept at 720p and dropped at 1080p.
+  for (const auto& [w, h, expected] : {std::tuple{1280, 720, 1}, std::tuple{1920, 1080, 0}}) {
+    std::vector<std::uint8_t> luma(static_cast<std::size_t>(w) * h, 20);
+    for (int y = 300; y < 307; ++y) {
+      for (int x = 300; x < 306; ++x) luma[static_cast<std::size_t>(y) * w + x] = 220;
+    }
+    MarkerDetector detector;
+    CHECK(detector.detect(luma.data(), w, h, w).size() == static_cast<std::size_t>(expected));
+  }
+}
+
+TEST_CASE("detector options that make no sense are rejected with the field named") {
+  DetectorOptions options;
+  options.block_size_px = 40;
+  CHECK_THAT(options.validate().message(), Catch::Contains("block_size_px"));
+  options = {};
+  options.offset = -1;
+  CHECK_THAT(options.validate().message(), Catch::Contains("offset"));
+  options = {};
+  options.roi = RegionOfInterest{0, 0, 0, 10};
+  CHECK_THAT(options.validate().message(), Catch::Contains("roi"));
+  options = {};
+  options.max_area_px2 = 10;
+  CHECK_THAT(options.validate().message(), Catch::Contains("max_area_px2"));
+  CHECK_THROWS_AS(MarkerDetector(options), InputError);
+  CHECK(DetectorOptions{}.validate().isOk());
+}
