@@ -8,6 +8,7 @@ namespace ilme::app {
 
 int runVersion(const QStringList& args);
 int runHead(const QStringList& args);
+int runDetect(const QStringList& args);
 int runSynth(const QStringList& args);
 int runDemo(const QStringList& args);
 

@@ -16,6 +16,7 @@ using ilme::app::Command;
 const Command kCommands[] = {
     {"version", "show the version", ilme::app::runVersion},
     {"head", "head rotation from the phone's sensors as a head CSV", ilme::app::runHead},
+    {"detect", "find marker candidates in every frame of a video", ilme::app::runDetect},
     {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},
     {"demo", "run the bundled default capture through the pipeline", ilme::app::runDemo},
 };
