@@ -15,6 +15,8 @@ packages=(
   zlib1g-dev
   # headless running and testing: X server, media tools, Qt Multimedia's GStreamer backend
   xvfb xauth ffmpeg gstreamer1.0-plugins-base gstreamer1.0-plugins-good
+  # export tests: Blender imports the .glb and .bvh files (its glTF importer needs numpy)
+  blender python3-numpy
 )
 
 missing=()
@@ -24,8 +26,24 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# npm for the project-local test tools (Debian's, unless a Node.js with npm is already installed).
+if ! command -v npm >/dev/null 2>&1; then
+  missing+=(npm)
+fi
+# The Khronos glTF-Validator for the export tests, pinned in tools/package.json, installed into
+# tools/node_modules (git-ignored); skipped when already there.
+node_tools() {
+  local tools
+  tools="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools"
+  if [ ! -f "$tools/node_modules/gltf-validator/package.json" ]; then
+    echo "install-deps: installing the glTF validator into tools/node_modules"
+    npm install --prefix "$tools" --no-audit --no-fund --loglevel=error
+  fi
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages are present"
+  node_tools
   exit 0
 fi
 
@@ -37,3 +55,4 @@ echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -q
 $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+node_tools

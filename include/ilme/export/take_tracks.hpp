@@ -1,0 +1,55 @@
+// What every exporter reads: one take's bone channels on its own sample times, in doubles, in the
+// head frame of rotation.hpp (+X the actor's left, +Y up, +Z forward, right-handed, metres).
+//
+// It mirrors the animation runtime's Take (runtime/animation.hpp) without tying the exporters to
+// the file: tracksFromAnimation() builds it from a loaded Animation. Rotations are parent_from_bone
+// relative to the bone's rest rotation (bone = rest * rotation); translations are offsets from the
+// rest position in the parent's frame (thesis §11: jaw and neck rotate, the other bones translate).
+#pragma once
+
+#include <cstdint>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+#include <string>
+#include <vector>
+
+#include "ilme/character/character.hpp"
+#include "ilme/model/status.hpp"
+
+namespace ilme::exporter {
+
+struct BoneTrack {
+  std::string bone;                        // the skeleton's bone name, e.g. "jaw"
+  std::vector<glm::dquat> rotations;       // per sample, or empty when the bone does not rotate
+  std::vector<glm::dvec3> translations_m;  // per sample, or empty when it does not translate
+};
+
+struct TakeTracks {
+  std::string name;                    // unique within an export, e.g. "line_012"
+  std::vector<std::int64_t> times_ms;  // from the take's start, strictly increasing, at least one
+  std::vector<BoneTrack> bones;
+  // world_from_head per sample from the head sensors, or empty. Exporters apply it to the `head`
+  // bone on top of that bone's own channels (head = rest * rotation * head_rotation).
+  std::vector<glm::dquat> head_rotations;
+
+  std::size_t sampleCount() const { return times_ms.size(); }
+  // Times increasing, channel sizes equal to the sample count, values finite, names unique.
+  Status validate() const;
+};
+
+// The bone names of a take, in its order.
+std::vector<std::string> boneNames(const TakeTracks& take);
+
+// Throws InputError unless the take validates and the character has every bone it animates
+// (the message lists the missing ones). `what` names the export in messages ("glTF export").
+void requireCompatible(const character::Character& character, const TakeTracks& take,
+                       const std::string& what);
+
+// A bone's rotation (relative to rest) and offset at `time_ms`, interpolated between samples
+// (slerp / lerp; the ends are held). Identity / zero for channels the track lacks.
+glm::dquat rotationAt(const TakeTracks& take, const BoneTrack& track, double time_ms);
+glm::dvec3 translationAt(const TakeTracks& take, const BoneTrack& track, double time_ms);
+// The head sensors' rotation at `time_ms` (identity when the take has none).
+glm::dquat headRotationAt(const TakeTracks& take, double time_ms);
+
+}  // namespace ilme::exporter
