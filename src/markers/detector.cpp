@@ -152,8 +152,9 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
       c.x = sum_x / count;
       c.y = sum_y / count;
     }
-    c.x += area.x;
-    c.y += area.y;
+    // From pixel indices to image coordinates (docs/formats.md: pixel centres at integer + 0.5).
+    c.x += area.x + 0.5;
+    c.y += area.y + 0.5;
     c.area_px2 = area_px2;
     // minAreaRect passes through the outer pixel centres; grow it by one pixel to cover them.
     const cv::RotatedRect rotated = cv::minAreaRect(contour);

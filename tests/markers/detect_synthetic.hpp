@@ -11,7 +11,7 @@
 namespace ilme::test {
 
 struct Blob {
-  double x = 0.0;  // centre, pixel-centre convention (top-left pixel centre at 0, 0)
+  double x = 0.0;  // centre; pixel centres at integer + 0.5 (docs/formats.md)
   double y = 0.0;
   double sigma_x = 3.0;
   double sigma_y = 3.0;
@@ -32,8 +32,8 @@ inline void addBlob(std::vector<double>& image, int width, int height, const Blo
        ++y) {
     for (int x = std::max(0, int(b.x) - reach_x); x <= std::min(width - 1, int(b.x) + reach_x);
          ++x) {
-      const double dx = (x - b.x) / b.sigma_x;
-      const double dy = (y - b.y) / b.sigma_y;
+      const double dx = (x + 0.5 - b.x) / b.sigma_x;
+      const double dy = (y + 0.5 - b.y) / b.sigma_y;
       image[static_cast<std::size_t>(y) * width + x] +=
           b.peak * std::exp(-0.5 * (dx * dx + dy * dy));
     }

@@ -128,9 +128,9 @@ TEST_CASE("ilme detect writes the detections CSV and prints a summary") {
   const auto frames = readDetectionsCsv(csv);
   REQUIRE(frames.size() == 30);
   REQUIRE(frames[10].candidates.size() == 2);
-  // An 8x8 square at 100..107 has its centre at 103.5.
-  CHECK(frames[10].candidates[1].x == Approx(103.5).margin(0.3));
-  CHECK(frames[10].candidates[1].y == Approx(103.5).margin(0.3));
+  // An 8x8 square over pixels 100..107 spans 100 to 108: its centre is 104.
+  CHECK(frames[10].candidates[1].x == Approx(104.0).margin(0.3));
+  CHECK(frames[10].candidates[1].y == Approx(104.0).margin(0.3));
 
   // With a region of interest around the first square only.
   const int roi = std::system((std::string(ILME_BINARY) + " detect " + quoted(clip) + " -o " +

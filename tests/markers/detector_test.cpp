@@ -127,7 +127,7 @@ TEST_CASE("a region of interest outside the image gives no candidates") {
   CHECK(run(detector, frame).empty());
 }
 
-TEST_CASE("the thesis position is the region's largest x and the middle of its rows") {
+TEST_CASE("the thesis position is the region's rightmost pixel and the middle of its rows") {
   SyntheticFrame frame = renderMarkers(640, 480, 0, 3);
   // A hard-edged bright rectangle: columns 100..109, rows 50..55.
   for (int y = 50; y <= 55; ++y) {
@@ -138,13 +138,13 @@ TEST_CASE("the thesis position is the region's largest x and the middle of its r
   MarkerDetector thesis(options);
   const auto t = run(thesis, frame);
   REQUIRE(t.size() == 1);
-  CHECK(t[0].x == 109.0);
-  CHECK(t[0].y == Approx(52.5));
+  CHECK(t[0].x == 109.5);  // the centre of pixel column 109
+  CHECK(t[0].y == Approx(53.0));
   MarkerDetector weighted;
   const auto w = run(weighted, frame);
   REQUIRE(w.size() == 1);
-  CHECK(w[0].x == Approx(104.5).margin(0.05));
-  CHECK(w[0].y == Approx(52.5).margin(0.05));
+  CHECK(w[0].x == Approx(105.0).margin(0.05));  // columns 100..109 span x 100 to 110
+  CHECK(w[0].y == Approx(53.0).margin(0.05));
   // Measurements of the rectangle: 60 pixels, box 10 x 6, all at 230.
   CHECK(w[0].area_px2 == 60.0);
   CHECK(std::max(w[0].box_width, w[0].box_height) == Approx(10.0));

@@ -12,11 +12,13 @@
 //      and glasses), scaled with the image so the same option works at 1080p;
 //   4. measures each region: centre, area, oriented box, mean and peak luma, elongation.
 //
-// Coordinates are in the image given (the displayed, rotation-applied video frame), origin
-// top-left, with pixel centres at integer coordinates (the top-left pixel's centre is (0, 0), as
-// OpenCV). The default centre is intensity weighted: sum(w * p) / sum(w) over the region's pixels p
-// with w = luma(p) - threshold(p), so the faint rim counts little and the result is sub-pixel. The
-// thesis's position (the region's largest x, and the middle of its rows) is an option.
+// Coordinates are in the image given (the displayed, rotation-applied video frame), origin at the
+// top-left corner, with pixel centres at integer + 0.5 (docs/formats.md): the top-left pixel's
+// centre is (0.5, 0.5), so subtract 0.5 to index pixels (OpenCV's convention). The default centre
+// is intensity weighted: sum(w * p) / sum(w) over the region's pixels p with
+// w = luma(p) - threshold(p), so the faint rim counts little and the result is sub-pixel. The
+// thesis's position (the centre of the region's rightmost pixel column, and the middle of its
+// rows) is an option.
 //
 // A detector keeps scratch buffers between calls: use one per thread.
 #pragma once
