@@ -251,7 +251,7 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
     for (const BoneTrack& track : take.bones) {
       const int node = *skeleton.find(track.bone);
       const character::Bone& bone = skeleton.bones[node];
-      const bool is_head = head_bone && node == *head_bone && !take.head_rotations.empty();
+      const bool is_head = head_bone && node == *head_bone && foldsHeadSensor(take);
       if (!track.rotations.empty() || is_head) {
         std::vector<float> values;
         glm::dquat previous(1.0, 0.0, 0.0, 0.0);
@@ -279,7 +279,7 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
         add_channel(node, "translation", values, 3);
       }
     }
-    if (head_bone && !take.head_rotations.empty() && !head_done) {
+    if (head_bone && foldsHeadSensor(take) && !head_done) {
       std::vector<float> values;
       glm::dquat previous(1.0, 0.0, 0.0, 0.0);
       for (std::size_t s = 0; s < take.sampleCount(); ++s) {

@@ -73,6 +73,14 @@ std::vector<std::string> boneNames(const TakeTracks& take) {
   return names;
 }
 
+bool foldsHeadSensor(const TakeTracks& take) {
+  if (take.head_rotations.empty()) return false;
+  for (const BoneTrack& t : take.bones) {
+    if ((t.bone == "neck" || t.bone == "head") && !t.rotations.empty()) return false;
+  }
+  return true;
+}
+
 void requireCompatible(const character::Character& character, const TakeTracks& take,
                        const std::string& what) {
   throwIfInvalid(take.validate(), what);

@@ -57,7 +57,8 @@ std::string encodeBvh(const character::Character& character, const TakeTracks& t
   for (const BoneTrack& track : take.bones) {
     for (int b = *character.skeleton.find(track.bone); b >= 0; b = bones[b].parent) keep[b] = true;
   }
-  if (head_bone && !take.head_rotations.empty()) {
+  const bool fold_head = head_bone && foldsHeadSensor(take);
+  if (fold_head) {
     for (int b = *head_bone; b >= 0; b = bones[b].parent) keep[b] = true;
   }
   std::vector<const BoneTrack*> track_of(count, nullptr);
@@ -119,7 +120,7 @@ std::string encodeBvh(const character::Character& character, const TakeTracks& t
           bones[b].rest_translation_m + (track ? translationAt(take, *track, t) : glm::dvec3(0.0));
       glm::dquat rotation = bones[b].rest_rotation;
       if (track) rotation = rotation * rotationAt(take, *track, t);
-      if (head_bone && b == *head_bone) rotation = rotation * headRotationAt(take, t);
+      if (fold_head && b == *head_bone) rotation = rotation * headRotationAt(take, t);
       const EulerDeg e = eulerFromQuat(rotation);
       const auto value = [&](const std::string& v) {
         out << (first ? "" : " ") << v;

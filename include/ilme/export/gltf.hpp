@@ -9,8 +9,8 @@
 //    material (no textures);
 //  - per take an animation named as the take: for each bone channel a LINEAR sampler on the take's
 //    own sample times (seconds = time_ms / 1000) targeting the node's `rotation` (rest * rotation)
-//    or `translation` (rest + offset). The head sensors' rotation, when present, is folded into
-//    the `head` node's rotation channel.
+//    or `translation` (rest + offset). The head sensors' rotation is folded into the `head`
+//    node's rotation channel when the take has no neck or head rotation (foldsHeadSensor()).
 // Axes are glTF's, which are Ilme's head frame: no conversion. No morph targets: Ilme's rigs drive
 // bones only.
 #pragma once

@@ -28,8 +28,9 @@ struct TakeTracks {
   std::string name;                    // unique within an export, e.g. "line_012"
   std::vector<std::int64_t> times_ms;  // from the take's start, strictly increasing, at least one
   std::vector<BoneTrack> bones;
-  // world_from_head per sample from the head sensors, or empty. Exporters apply it to the `head`
-  // bone on top of that bone's own channels (head = rest * rotation * head_rotation).
+  // world_from_head per sample from the head sensors, or empty. A rig usually drives the neck from
+  // the head sensors already; only when no neck or head rotation channel exists do the bone
+  // exporters fold it into the `head` bone (head = rest * head_rotation); see foldsHeadSensor().
   std::vector<glm::dquat> head_rotations;
 
   std::size_t sampleCount() const { return times_ms.size(); }
@@ -44,6 +45,10 @@ std::vector<std::string> boneNames(const TakeTracks& take);
 // (the message lists the missing ones). `what` names the export in messages ("glTF export").
 void requireCompatible(const character::Character& character, const TakeTracks& take,
                        const std::string& what);
+
+// True when the take has head-sensor rotations and no neck or head rotation channel, so the bone
+// exporters carry the sensors' rotation on the `head` bone.
+bool foldsHeadSensor(const TakeTracks& take);
 
 // A bone's rotation (relative to rest) and offset at `time_ms`, interpolated between samples
 // (slerp / lerp; the ends are held). Identity / zero for channels the track lacks.

@@ -9,8 +9,9 @@
 //   six (its positions are the OFFSET plus the take's translation, the usual BVH convention); a
 //   rotating bone has `Yrotation Xrotation Zrotation`: yaw, pitch, roll in degrees as in
 //   rotation.hpp (R = Ry * Rx * Rz), of rest * rotation. The head sensors' rotation is folded
-//   into the `head` joint. MOTION has one take (BVH holds one clip) resampled to a constant frame
-//   time (BVH has no per-frame times): linear / slerp between the take's samples.
+//   into the `head` joint when the take has no neck or head rotation (foldsHeadSensor()). MOTION
+//   has one take (BVH holds one clip) resampled to a constant frame time (BVH has no per-frame
+//   times): linear / slerp between the take's samples.
 // Channel CSV (`ilme-channels-csv` version 1): `take,time_ms,` then per animated bone
 //   `BONE.qw,BONE.qx,BONE.qy,BONE.qz,BONE.yaw_deg,BONE.pitch_deg,BONE.roll_deg` (rotation relative
 //   to rest) and/or `BONE.x_m,BONE.y_m,BONE.z_m` (offset from rest, parent frame), then the head
@@ -22,7 +23,7 @@
 //   offset that counts as "full" (LiveLinkOptions); docs/export.md lists the mapping. Left and
 //   right are the actor's own (+X is the actor's left). Head angles in radians (yaw > 0 turns the
 //   face to the actor's left, pitch > 0 tilts it down, roll > 0 toward the right shoulder), from
-//   the head sensors' rotation composed with the neck's and head's bone rotations.
+//   the head sensors' rotation, or without one, the neck's and head's bone rotations composed.
 #pragma once
 
 #include <filesystem>
