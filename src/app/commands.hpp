@@ -7,6 +7,8 @@
 namespace ilme::app {
 
 int runVersion(const QStringList& args);
+int runCalibrate(const QStringList& args);
+int runTrack(const QStringList& args);
 int runHead(const QStringList& args);
 int runDetect(const QStringList& args);
 int runSynth(const QStringList& args);

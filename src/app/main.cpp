@@ -15,6 +15,9 @@ using ilme::app::Command;
 // The contract names (docs/commands.md); each run function is a thin wrapper over pipeline/.
 const Command kCommands[] = {
     {"version", "show the version", ilme::app::runVersion},
+    {"calibrate", "calibrate tracking on the neutral, min and max expressions",
+     ilme::app::runCalibrate},
+    {"track", "track every marker through a video into a tracks CSV", ilme::app::runTrack},
     {"head", "head rotation from the phone's sensors as a head CSV", ilme::app::runHead},
     {"detect", "find marker candidates in every frame of a video", ilme::app::runDetect},
     {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},

@@ -1,6 +1,7 @@
+#include "ilme/markers/layout.hpp"
+
 #include <catch2/catch.hpp>
 
-#include "ilme/markers/layout.hpp"
 #include "test_support.hpp"
 
 using namespace ilme;
@@ -48,4 +49,16 @@ TEST_CASE("a file that is not a layout is refused with what was expected") {
   CHECK_THROWS_WITH(parseMarkerLayout("{not json", "broken.json"),
                     Catch::Contains("broken.json") && Catch::Contains("not valid JSON"));
   CHECK_THROWS_WITH(loadMarkerLayout("/nonexistent/layout.json"), Catch::Contains("no such"));
+}
+
+TEST_CASE("the bundled fifteen-marker layout has three markers per brow and two control markers") {
+  const MarkerLayout layout = loadMarkerLayout(ilme::test::assets() / "layouts/brows3-15.json");
+  CHECK(layout.name == "brows3-15");
+  REQUIRE(layout.size() == 15);
+  CHECK(layout.control_markers == std::vector<std::string>{"nose_bridge", "nose_tip"});
+  int right_brow = 0;
+  for (const auto& m : layout.markers) {
+    if (m.id.rfind("brow_right", 0) == 0 && m.side == FaceSide::right) ++right_brow;
+  }
+  CHECK(right_brow == 3);
 }

@@ -1,0 +1,70 @@
+// Calibration and tracking straight from a video file: the work behind `ilme calibrate` and
+// `ilme track` (and the studio's calibration pane).
+//
+// calibrateVideo takes the frames shown at the three expression times (VideoSource::frameAt),
+// detects their bright regions (MarkerDetector with the given threshold parameters), identifies
+// them and builds the calibration (calibration.hpp), storing the threshold parameters so
+// trackVideo detects the same way.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "ilme/markers/calibration.hpp"
+#include "ilme/markers/detect_video.hpp"
+#include "ilme/markers/detector.hpp"
+#include "ilme/markers/gap_fill.hpp"
+#include "ilme/markers/tracker.hpp"
+#include "ilme/model/clip.hpp"
+#include "ilme/model/progress.hpp"
+
+namespace ilme::markers {
+
+// The detector's threshold parameters as the calibration file stores them, and back. Names:
+// threshold_mode (0 adaptive, 1 global), block_size_px, offset, global_threshold, min_area_px2,
+// max_area_px2, scale_area_with_resolution (0/1), centre_method (0 intensity-weighted, 1 thesis),
+// and roi_x, roi_y, roi_width, roi_height when a region of interest is set. Unknown names are
+// ignored; missing ones keep the detector's defaults.
+std::map<std::string, double> detectorParameters(const DetectorOptions& options);
+DetectorOptions detectorOptionsFrom(const std::map<std::string, double>& parameters);
+
+struct CalibrateVideoOptions {
+  MarkerLayout layout;       // the face's markers (default: the bundled thesis-12)
+  DetectorOptions detector;  // threshold parameters for the three frames
+  CalibrateOptions calibrate;
+  std::array<std::int64_t, 3> times_ms{};  // neutral, min, max: presentation times
+  HandMarkers hand;                        // positions given by hand, per expression
+};
+
+// Throws InputError naming the video and the expression for a time beyond the video's end, and
+// with calibrate()'s message when an expression does not show the layout's markers.
+Calibration calibrateVideo(const std::filesystem::path& video,
+                           const CalibrateVideoOptions& options);
+
+struct TrackVideoOptions {
+  TrackerOptions tracker;
+  bool fill_gaps = true;  // interpolate lost spans (gap_fill.hpp); false keeps them `lost`
+  GapFillOptions gaps;
+  int threads = 0;  // detection threads when there is no detections file (0 = all cores)
+  // A detections CSV of this video (`ilme detect`): tracking then skips decoding and detection.
+  std::optional<std::filesystem::path> detections;
+};
+
+struct TrackVideoResult {
+  Clip tracks;
+  TrackSummary summary;  // interpolated counts filled in from gap filling
+  GapFillSummary gaps;
+  std::int64_t frames_detected = 0;  // 0 when the detections came from a file
+};
+
+// Checks the video's displayed size against the calibration, then tracks every frame (detecting
+// with the calibration's threshold parameters, or reading `detections`) and fills the gaps.
+TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibration& calibration,
+                            const TrackVideoOptions& options, const Progress& progress = {},
+                            const std::string& calibration_source = "calibration");
+
+}  // namespace ilme::markers

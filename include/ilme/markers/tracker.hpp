@@ -1,0 +1,189 @@
+// Tracker: follows every marker of a calibration through a video's candidates (thesis §7), so
+// each marker keeps its name frame after frame.
+//
+// Per frame, for every marker M and candidate P:
+//  - the thesis weight (3.2), `thesisWeight`:
+//        calibDistSq = min(distSq(seg(min_M, neutral_M), P), distSq(seg(neutral_M, max_M), P))
+//        w = (2 * calibDistSq + distSq(M_prev, P)) * |M_area_neutral - P_area|
+//  - the maximum move: P farther than `max_move_px_at_720p` (75 px at 720p, scaled with the
+//    video's height) from M's previous position is not considered.
+//
+// Two assignment methods:
+//  - `thesis`: the thesis's loop: each marker takes its lowest-weight candidate; when two markers
+//    take the same one, the one whose previous position is closer keeps it (final) and the other
+//    looks again; then the frame's result is identified again (thesis §5) and reordered if the
+//    identification disagrees.
+//  - `optimal` (default): better than the thesis in four ways:
+//    1. prediction: each marker is expected at its previous position plus (damped) its last
+//       velocity; a lost marker is expected where it was, moved with the face;
+//    2. plausibility: a candidate cannot take a marker's identity when its area is far from the
+//       areas calibration measured for that marker, it is much dimmer than that marker was, it
+//       is far more elongated, or it lies far outside the marker's calibration envelope (the
+//       segments min-neutral-max, moved with the face as the control marker(s) move). Teeth,
+//       glints and eyebrow markers blooming under poor light fail these tests;
+//    3. one assignment for all markers at once (minCostAssignment), minimising the sum of a cost
+//       built from the prediction distance, the calibration distance of (3.2) and the log area
+//       ratio, where each marker may also be "lost" at a fixed cost;
+//    4. recovery: a lost marker's search radius grows with the frames it has been lost, bounded by
+//       its calibration envelope, so it is found again when it reappears.
+//    A final swap check re-identifies the result: two found markers whose candidates fit each
+//    other's calibration envelopes far better are swapped (counted as swaps resolved).
+// A lost marker keeps its previous position and is flagged `lost`; gap filling (gap_fill.hpp) is
+// a separate step.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ilme/markers/calibration.hpp"
+#include "ilme/markers/candidate.hpp"
+#include "ilme/model/clip.hpp"
+#include "ilme/model/progress.hpp"
+
+namespace ilme::markers {
+
+enum class AssignmentMethod { thesis, optimal };
+
+struct TrackerOptions {
+  AssignmentMethod method = AssignmentMethod::optimal;
+  // Largest move of a marker between frames, pixels at 720p (scaled by height / 720). Default 75
+  // (thesis). Raise for very fast motion at low frame rates.
+  double max_move_px_at_720p = 75.0;
+
+  // --- optimal method only ---
+  // Prediction from recent motion: the share of the last frame's velocity added to the previous
+  // position. Default 0.8; 0 = no prediction (the thesis's previous position).
+  double velocity_gain = 0.8;
+  // Cost scales, in face units (1 = control-to-chin distance at neutral). Smaller = stricter.
+  double move_sigma_face = 0.04;      // prediction error that costs 1. Default 0.04
+  double envelope_sigma_face = 0.04;  // distance from the calibration segments that costs 1/2
+  double area_sigma_log = 0.6;        // |ln(area / expected area)| that costs 1. Default 0.6
+  // Cost of declaring a marker lost (vs taking a poor candidate). Default 30; lower it to prefer
+  // `lost` over doubtful identities.
+  double lost_cost = 30.0;
+  // Plausibility (a candidate failing one can never take the marker's identity):
+  // candidate area over the marker's largest calibrated area; default 3. Blooming brows, teeth.
+  double max_area_ratio = 3.0;
+  // candidate area under the marker's smallest calibrated area; default 0.15 (lips shrink a lot).
+  double min_area_ratio = 0.15;
+  // candidate mean brightness under this share of the marker's calibrated mean brightness;
+  // default 0.75 (teeth and skin glints are dimmer than retro-reflective tape). 0 = off.
+  double min_luma_ratio = 0.75;
+  // candidate peak brightness under this share of the marker's calibrated peak; default 0.8
+  // (tape saturates; teeth and skin do not). 0 = off.
+  double min_peak_ratio = 0.8;
+  // candidate elongation (long / short side) over max(this, 1.5 x calibrated); default 3.
+  double max_elongation = 3.0;
+  // distance beyond the marker's calibration segments (moved with the face), face units; default
+  // 0.2. Raise for actors who exceed their calibration expressions.
+  double envelope_margin_face = 0.2;
+  // A lost marker's search radius grows by this many max moves per lost frame; default 0.5.
+  double lost_growth = 0.5;
+  // Re-identification: swap two found markers when that lowers their calibration distance by
+  // more than this much, face units squared. Default 0.01.
+  double swap_gain_face_sq = 0.01;
+
+  Status validate() const;
+};
+
+// The weight (3.2) of candidate P (`p`, `p_area_px2`) for marker M. Lower is better.
+double thesisWeight(Point2d m_min, Point2d m_neutral, Point2d m_max, double m_area_neutral_px2,
+                    Point2d m_prev, Point2d p, double p_area_px2);
+
+struct MarkerTrackCounts {
+  std::string id;
+  std::int64_t found = 0;
+  std::int64_t lost = 0;
+  std::int64_t interpolated = 0;  // filled in by gap filling (0 until then)
+  std::int64_t reacquired = 0;    // times found again after being lost
+};
+
+struct TrackSummary {
+  std::int64_t frames = 0;
+  std::vector<MarkerTrackCounts> markers;
+  std::int64_t swaps_resolved =
+      0;  // duplicates resolved (thesis) / swaps fixed by re-identification
+  // Candidates near a marker's prediction that could not take it, by the first test failed.
+  std::int64_t rejected_area = 0;
+  std::int64_t rejected_brightness = 0;
+  std::int64_t rejected_shape = 0;
+  std::int64_t rejected_envelope = 0;
+  std::int64_t unassigned_candidates = 0;  // candidates that no marker took (teeth, glints, ...)
+
+  std::int64_t found() const;
+  std::int64_t lost() const;
+  std::int64_t interpolated() const;
+  // "3000 frames, 35982 found, 18 lost (0.05 %), 18 interpolated, 2 swaps resolved, rejected:
+  //  area 310, brightness 1200, shape 40, envelope 5"
+  std::string brief() const;
+  // One line per marker: "lip_lower  found 2990  lost 10  interpolated 10  reacquired 2".
+  std::string perMarker() const;
+};
+
+// One frame's result, layout order.
+struct MarkerObservation {
+  double x = 0.0;
+  double y = 0.0;
+  double area_px2 = 0.0;
+  bool found = false;
+  std::int32_t candidate = -1;  // index into the frame's candidates when found
+};
+
+class Tracker {
+ public:
+  // Throws InputError for invalid options or calibration.
+  Tracker(Calibration calibration, TrackerOptions options = {});
+
+  // Tracks one frame; frames must come in time order.
+  const std::vector<MarkerObservation>& update(const FrameCandidates& frame);
+  void reset();
+  const std::vector<MarkerObservation>& current() const { return current_; }
+  const TrackSummary& summary() const { return summary_; }
+  const Calibration& calibration() const { return calibration_; }
+  const TrackerOptions& options() const { return options_; }
+
+ private:
+  struct MarkerState {
+    Point2d position;       // last known
+    Point2d velocity;       // px per frame, 0 unless found in the last two frames
+    Point2d face_relative;  // position mapped back to the neutral face (for lost markers)
+    double area_px2 = 0.0;
+    bool found = false;
+    std::int64_t frames_lost = 0;
+  };
+  void initialise();
+  void updateOptimal(const FrameCandidates& frame);
+  void updateThesis(const FrameCandidates& frame);
+  void updateFaceMotion();
+  void commit(const FrameCandidates& frame, const std::vector<std::int32_t>& choice);
+
+  Calibration calibration_;
+  TrackerOptions options_;
+  double max_move_px_ = 75.0;
+  double face_px_ = 1.0;
+  std::vector<MarkerState> state_;
+  std::vector<MarkerObservation> current_;
+  std::vector<std::size_t> controls_;
+  Similarity2d face_motion_;  // neutral image position -> current image position
+  bool started_ = false;
+  TrackSummary summary_;
+  // Per marker, precomputed from calibration.
+  struct Envelope {
+    Point2d min, neutral, max;
+    double area_min = 0, area_max = 0, area_neutral = 0;
+    double luma = 0, peak = 0, elongation = 1;
+    double area_at_min = 0, area_at_max = 0;
+  };
+  std::vector<Envelope> envelope_;
+  std::vector<double> cost_;
+};
+
+// Tracks every frame and returns the tracks clip (channels M.x, M.y, M.area per layout marker;
+// found = ValueState::observed, lost = ValueState::lost holding the previous position). Reports
+// progress as "track" and honours cancel.
+Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
+                 const TrackerOptions& options, const Progress& progress,
+                 TrackSummary* summary = nullptr);
+
+}  // namespace ilme::markers

@@ -1,0 +1,479 @@
+#include "ilme/markers/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+
+#include "ilme/markers/assignment.hpp"
+#include "ilme/model/clip_csv.hpp"
+
+namespace ilme::markers {
+
+namespace {
+
+constexpr double kInfeasible = 1e9;
+
+std::string percent(std::int64_t part, std::int64_t whole) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2f %%",
+                whole > 0 ? 100.0 * static_cast<double>(part) / static_cast<double>(whole) : 0.0);
+  return buffer;
+}
+
+}  // namespace
+
+double thesisWeight(Point2d m_min, Point2d m_neutral, Point2d m_max, double m_area_neutral_px2,
+                    Point2d m_prev, Point2d p, double p_area_px2) {
+  const double calib_dist_sq =
+      std::min(distSqToSegment(p, m_min, m_neutral), distSqToSegment(p, m_neutral, m_max));
+  return (2.0 * calib_dist_sq + distSq(m_prev, p)) * std::abs(m_area_neutral_px2 - p_area_px2);
+}
+
+Status TrackerOptions::validate() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(max_move_px_at_720p)) {
+    return Status::invalid("max_move_px_at_720p " + std::to_string(max_move_px_at_720p) +
+                           " must be > 0 (default 75)");
+  }
+  if (!(velocity_gain >= 0.0 && velocity_gain <= 1.5)) {
+    return Status::invalid("velocity_gain " + std::to_string(velocity_gain) +
+                           " must be in [0, 1.5] (default 0.8)");
+  }
+  if (!positive(move_sigma_face) || !positive(envelope_sigma_face) || !positive(area_sigma_log)) {
+    return Status::invalid("move_sigma_face, envelope_sigma_face and area_sigma_log must be > 0");
+  }
+  if (!positive(lost_cost)) return Status::invalid("lost_cost must be > 0 (default 30)");
+  if (!(max_area_ratio >= 1.0)) return Status::invalid("max_area_ratio must be >= 1 (default 3)");
+  if (!(min_area_ratio >= 0.0 && min_area_ratio <= 1.0)) {
+    return Status::invalid("min_area_ratio must be in [0, 1] (default 0.15)");
+  }
+  if (!(min_luma_ratio >= 0.0 && min_luma_ratio <= 1.0)) {
+    return Status::invalid("min_luma_ratio must be in [0, 1] (default 0.75; 0 = off)");
+  }
+  if (!(min_peak_ratio >= 0.0 && min_peak_ratio <= 1.0)) {
+    return Status::invalid("min_peak_ratio must be in [0, 1] (default 0.8; 0 = off)");
+  }
+  if (!(max_elongation >= 1.0)) return Status::invalid("max_elongation must be >= 1 (default 3)");
+  if (!positive(envelope_margin_face)) {
+    return Status::invalid("envelope_margin_face must be > 0 (default 0.2)");
+  }
+  if (!(lost_growth >= 0.0)) return Status::invalid("lost_growth must be >= 0 (default 0.5)");
+  if (!(swap_gain_face_sq >= 0.0)) return Status::invalid("swap_gain_face_sq must be >= 0");
+  return Status::ok();
+}
+
+std::int64_t TrackSummary::found() const {
+  std::int64_t n = 0;
+  for (const auto& m : markers) n += m.found;
+  return n;
+}
+std::int64_t TrackSummary::lost() const {
+  std::int64_t n = 0;
+  for (const auto& m : markers) n += m.lost;
+  return n;
+}
+std::int64_t TrackSummary::interpolated() const {
+  std::int64_t n = 0;
+  for (const auto& m : markers) n += m.interpolated;
+  return n;
+}
+
+std::string TrackSummary::brief() const {
+  const std::int64_t all = found() + lost();
+  return std::to_string(frames) + " frames, " + std::to_string(found()) + " found, " +
+         std::to_string(lost()) + " lost (" + percent(lost(), all) + "), " +
+         std::to_string(interpolated()) + " interpolated, " + std::to_string(swaps_resolved) +
+         " swaps resolved, rejected: area " + std::to_string(rejected_area) + ", brightness " +
+         std::to_string(rejected_brightness) + ", shape " + std::to_string(rejected_shape) +
+         ", envelope " + std::to_string(rejected_envelope);
+}
+
+std::string TrackSummary::perMarker() const {
+  std::string out;
+  for (const auto& m : markers) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "%-16s found %7lld  lost %6lld  interpolated %6lld  reacquired %4lld\n",
+                  m.id.c_str(), static_cast<long long>(m.found), static_cast<long long>(m.lost),
+                  static_cast<long long>(m.interpolated), static_cast<long long>(m.reacquired));
+    out += line;
+  }
+  return out;
+}
+
+Tracker::Tracker(Calibration calibration, TrackerOptions options)
+    : calibration_(std::move(calibration)), options_(options) {
+  throwIfInvalid(options_.validate(), "tracker options");
+  throwIfInvalid(calibration_.validate(), "calibration");
+  max_move_px_ = options_.max_move_px_at_720p * calibration_.video_height / 720.0;
+  face_px_ = calibration_.faceScalePx();
+  const std::size_t m = calibration_.layout.size();
+  envelope_.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto& n = calibration_.marker(Expression::neutral, i);
+    const auto& lo = calibration_.marker(Expression::min, i);
+    const auto& hi = calibration_.marker(Expression::max, i);
+    Envelope& e = envelope_[i];
+    e.neutral = n.position();
+    e.min = lo.position();
+    e.max = hi.position();
+    e.area_neutral = n.area_px2;
+    e.area_at_min = lo.area_px2;
+    e.area_at_max = hi.area_px2;
+    e.area_min = std::min({n.area_px2, lo.area_px2, hi.area_px2});
+    e.area_max = std::max({n.area_px2, lo.area_px2, hi.area_px2});
+    // Brightness and shape: the least bright / most elongated calibrated appearance (by-hand
+    // markers without a region carry 0 and do not count).
+    double luma = 0.0, peak = 0.0, elongation = 1.0;
+    for (const auto* c : {&n, &lo, &hi}) {
+      if (c->mean_luma > 0.0) luma = luma > 0.0 ? std::min(luma, c->mean_luma) : c->mean_luma;
+      if (c->peak_luma > 0.0) peak = peak > 0.0 ? std::min(peak, c->peak_luma) : c->peak_luma;
+      elongation = std::max(elongation, c->elongation);
+    }
+    e.luma = luma;
+    e.peak = peak;
+    e.elongation = elongation;
+  }
+  for (const auto& id : calibration_.layout.control_markers) {
+    controls_.push_back(calibration_.layout.indexOf(id));
+  }
+  summary_.markers.resize(m);
+  for (std::size_t i = 0; i < m; ++i) summary_.markers[i].id = calibration_.layout.markers[i].id;
+  initialise();
+}
+
+void Tracker::initialise() {
+  const std::size_t m = calibration_.layout.size();
+  state_.assign(m, MarkerState{});
+  current_.assign(m, MarkerObservation{});
+  for (std::size_t i = 0; i < m; ++i) {
+    state_[i].position = envelope_[i].neutral;
+    state_[i].face_relative = envelope_[i].neutral;
+    state_[i].area_px2 = envelope_[i].area_neutral;
+    state_[i].frames_lost = 1000;  // unknown: search the whole calibration envelope
+    current_[i] = {envelope_[i].neutral.x, envelope_[i].neutral.y, envelope_[i].area_neutral, false,
+                   -1};
+  }
+  face_motion_ = Similarity2d{};
+  started_ = false;
+}
+
+void Tracker::reset() {
+  initialise();
+  for (auto& m : summary_.markers) m = MarkerTrackCounts{m.id};
+  const std::vector<MarkerTrackCounts> markers = summary_.markers;
+  summary_ = TrackSummary{};
+  summary_.markers = markers;
+}
+
+const std::vector<MarkerObservation>& Tracker::update(const FrameCandidates& frame) {
+  if (options_.method == AssignmentMethod::thesis) {
+    updateThesis(frame);
+  } else {
+    updateOptimal(frame);
+  }
+  started_ = true;
+  ++summary_.frames;
+  return current_;
+}
+
+void Tracker::updateFaceMotion() {
+  // The face's motion in the image since neutral, from the control marker(s): a translation with
+  // one, a similarity (also roll and distance) with two.
+  std::vector<Point2d> from, to;
+  for (std::size_t c : controls_) {
+    if (!state_[c].found) continue;
+    from.push_back(envelope_[c].neutral);
+    to.push_back(state_[c].position);
+  }
+  if (from.size() == 1) {
+    face_motion_ = Similarity2d{};
+    face_motion_.tx = to[0].x - from[0].x;
+    face_motion_.ty = to[0].y - from[0].y;
+  } else if (from.size() >= 2) {
+    Similarity2d t = Similarity2d::fit(from, to, false);
+    if (t.scale() > 0.8 && t.scale() < 1.25) face_motion_ = t;
+  }
+}
+
+void Tracker::commit(const FrameCandidates& frame, const std::vector<std::int32_t>& choice) {
+  const std::size_t m = state_.size();
+  std::vector<char> used(frame.candidates.size(), 0);
+  for (std::size_t i = 0; i < m; ++i) {
+    MarkerState& s = state_[i];
+    MarkerTrackCounts& counts = summary_.markers[i];
+    if (choice[i] >= 0) {
+      const Candidate& c = frame.candidates[static_cast<std::size_t>(choice[i])];
+      used[static_cast<std::size_t>(choice[i])] = 1;
+      const Point2d p{c.x, c.y};
+      if (s.found) {
+        s.velocity = p - s.position;
+      } else {
+        s.velocity = {};
+        if (started_) ++counts.reacquired;
+      }
+      s.position = p;
+      s.area_px2 = c.area_px2;
+      s.found = true;
+      s.frames_lost = 0;
+      ++counts.found;
+      current_[i] = {p.x, p.y, c.area_px2, true, choice[i]};
+    } else {
+      s.found = false;
+      s.velocity = {};
+      ++s.frames_lost;
+      ++counts.lost;
+      current_[i] = {s.position.x, s.position.y, s.area_px2, false, -1};
+    }
+  }
+  for (char u : used) summary_.unassigned_candidates += u ? 0 : 1;
+  updateFaceMotion();
+  const Similarity2d back = face_motion_.inverse();
+  for (auto& s : state_) {
+    if (s.found) s.face_relative = back.apply(s.position);
+  }
+}
+
+void Tracker::updateOptimal(const FrameCandidates& frame) {
+  const std::size_t m = state_.size();
+  const std::size_t n = frame.candidates.size();
+
+  // At the start, and when most markers are lost, find the face again from scratch: identify the
+  // frame against the neutral expression to learn where the face has moved.
+  std::size_t lost = 0;
+  for (const auto& s : state_) lost += s.found ? 0 : 1;
+  if (n >= 2 && (!started_ || 2 * lost > m)) {
+    IdentifyOptions relative;
+    relative.outlier_fraction = 0.6;
+    relative.max_rotation_deg = 25.0;
+    relative.min_scale = 0.75;
+    relative.max_scale = 1.33;
+    const Identification id =
+        identifyPoints(calibration_.layout, calibration_.positions(Expression::neutral),
+                       centres(frame.candidates), relative);
+    if (2 * id.foundCount() >= m) {
+      face_motion_ = id.image_from_reference;
+      for (auto& s : state_) {
+        if (!s.found) s.frames_lost = std::max<std::int64_t>(s.frames_lost, 1000);
+      }
+    }
+  }
+
+  const Similarity2d& T = face_motion_;
+  const std::size_t cols = n + m;
+  cost_.assign(m * cols, kInfeasible);
+  const double sm2 = std::pow(options_.move_sigma_face * face_px_, 2);
+  const double se2 = std::pow(options_.envelope_sigma_face * face_px_, 2);
+  const double sa2 = options_.area_sigma_log * options_.area_sigma_log;
+  const double margin2 = std::pow(options_.envelope_margin_face * face_px_, 2);
+  std::vector<double> env_cost(m * std::max<std::size_t>(n, 1), 0.0);
+
+  for (std::size_t i = 0; i < m; ++i) {
+    const MarkerState& s = state_[i];
+    const Envelope& e = envelope_[i];
+    Point2d pred;
+    double radius;
+    if (s.found) {
+      pred = s.position + options_.velocity_gain * s.velocity;
+      radius = max_move_px_;
+    } else {
+      pred = T.apply(s.face_relative);
+      radius = max_move_px_ * (1.0 + options_.lost_growth * static_cast<double>(s.frames_lost));
+    }
+    const double radius2 = radius * radius;
+    const Point2d a = T.apply(e.min), b = T.apply(e.neutral), c = T.apply(e.max);
+    const double max_elongation = std::max(options_.max_elongation, 1.5 * e.elongation);
+    for (std::size_t j = 0; j < n; ++j) {
+      const Candidate& cand = frame.candidates[j];
+      const Point2d p{cand.x, cand.y};
+      const double d2 = distSq(p, pred);
+      if (d2 > radius2) continue;
+      double t_min = 0.0, t_max = 0.0;
+      const double env_min = distSqToSegment(p, b, a, &t_min);
+      const double env_max = distSqToSegment(p, b, c, &t_max);
+      const double env2 = std::min(env_min, env_max);
+      // Plausibility: the first test failed is counted.
+      if (cand.area_px2 > options_.max_area_ratio * e.area_max ||
+          cand.area_px2 < options_.min_area_ratio * e.area_min) {
+        ++summary_.rejected_area;
+        continue;
+      }
+      if (options_.min_luma_ratio > 0.0 && e.luma > 0.0 && cand.mean_luma > 0.0 &&
+          cand.mean_luma < options_.min_luma_ratio * e.luma) {
+        ++summary_.rejected_brightness;
+        continue;
+      }
+      if (options_.min_peak_ratio > 0.0 && e.peak > 0.0 && cand.peak_luma > 0.0 &&
+          cand.peak_luma < options_.min_peak_ratio * e.peak) {
+        ++summary_.rejected_brightness;
+        continue;
+      }
+      if (cand.elongation > max_elongation) {
+        ++summary_.rejected_shape;
+        continue;
+      }
+      if (env2 > margin2) {
+        ++summary_.rejected_envelope;
+        continue;
+      }
+      const double expected_area = env_min <= env_max
+                                       ? e.area_neutral + t_min * (e.area_at_min - e.area_neutral)
+                                       : e.area_neutral + t_max * (e.area_at_max - e.area_neutral);
+      const double log_ratio =
+          std::log(std::max(cand.area_px2, 1e-3) / std::max(expected_area, 1e-3));
+      // A lost marker's old position says little: weigh its prediction less.
+      const double move_weight = s.found ? 1.0 : 0.25;
+      cost_[i * cols + j] = move_weight * d2 / sm2 + 2.0 * env2 / se2 + log_ratio * log_ratio / sa2;
+      env_cost[i * n + j] = env2;
+    }
+    for (std::size_t k = 0; k < m; ++k) cost_[i * cols + n + k] = options_.lost_cost;
+  }
+
+  const std::vector<std::size_t> col = minCostAssignment(cost_, m, cols);
+  std::vector<std::int32_t> choice(m, -1);
+  for (std::size_t i = 0; i < m; ++i) {
+    if (col[i] < n && cost_[i * cols + col[i]] < kInfeasible) {
+      choice[i] = static_cast<std::int32_t>(col[i]);
+    }
+  }
+
+  // Re-identification: swap two found markers whose candidates fit each other's calibration
+  // envelopes much better (both pairings must be plausible).
+  const double gain = options_.swap_gain_face_sq * face_px_ * face_px_;
+  for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t k = i + 1; k < m; ++k) {
+      if (choice[i] < 0 || choice[k] < 0) continue;
+      const auto ji = static_cast<std::size_t>(choice[i]);
+      const auto jk = static_cast<std::size_t>(choice[k]);
+      if (cost_[i * cols + jk] >= kInfeasible || cost_[k * cols + ji] >= kInfeasible) continue;
+      const double now = env_cost[i * n + ji] + env_cost[k * n + jk];
+      const double swapped = env_cost[i * n + jk] + env_cost[k * n + ji];
+      if (swapped + gain < now) {
+        std::swap(choice[i], choice[k]);
+        ++summary_.swaps_resolved;
+      }
+    }
+  }
+  commit(frame, choice);
+}
+
+void Tracker::updateThesis(const FrameCandidates& frame) {
+  const std::size_t m = state_.size();
+  const std::size_t n = frame.candidates.size();
+  const double move2 = max_move_px_ * max_move_px_;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> w(m * n, kInf);
+  for (std::size_t i = 0; i < m; ++i) {
+    const Envelope& e = envelope_[i];
+    for (std::size_t j = 0; j < n; ++j) {
+      const Candidate& c = frame.candidates[j];
+      const Point2d p{c.x, c.y};
+      if (distSq(p, state_[i].position) > move2) continue;
+      w[i * n + j] =
+          thesisWeight(e.min, e.neutral, e.max, e.area_neutral, state_[i].position, p, c.area_px2);
+    }
+  }
+  // The thesis's loop: best candidate per marker; duplicates go to the marker whose previous
+  // position is closer (final); the others look again, never at a candidate they lost.
+  std::vector<std::int32_t> choice(m, -1);
+  std::vector<std::set<std::size_t>> excluded(m);
+  std::vector<char> exhausted(m, 0);
+  for (std::size_t iteration = 0; iteration <= m * n + m; ++iteration) {
+    for (std::size_t i = 0; i < m; ++i) {
+      if (choice[i] >= 0 || exhausted[i]) continue;
+      double best = kInf;
+      std::int32_t best_j = -1;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (excluded[i].count(j)) continue;
+        if (w[i * n + j] < best) {
+          best = w[i * n + j];
+          best_j = static_cast<std::int32_t>(j);
+        }
+      }
+      choice[i] = best_j;
+      if (best_j < 0) exhausted[i] = 1;
+    }
+    bool duplicates = false;
+    for (std::size_t j = 0; j < n; ++j) {
+      std::vector<std::size_t> holders;
+      for (std::size_t i = 0; i < m; ++i) {
+        if (choice[i] == static_cast<std::int32_t>(j)) holders.push_back(i);
+      }
+      if (holders.size() < 2) continue;
+      duplicates = true;
+      const Point2d p{frame.candidates[j].x, frame.candidates[j].y};
+      const std::size_t winner =
+          *std::min_element(holders.begin(), holders.end(), [&](auto a, auto b) {
+            return distSq(state_[a].position, p) < distSq(state_[b].position, p);
+          });
+      for (std::size_t i : holders) {
+        if (i == winner) continue;
+        choice[i] = -1;
+        excluded[i].insert(j);
+        ++summary_.swaps_resolved;
+      }
+    }
+    if (!duplicates) break;
+  }
+
+  // Identify the result again (thesis §5) and reorder if the identification disagrees.
+  if (std::all_of(choice.begin(), choice.end(), [](auto c) { return c >= 0; })) {
+    std::vector<Point2d> points;
+    for (auto j : choice) {
+      points.push_back({frame.candidates[static_cast<std::size_t>(j)].x,
+                        frame.candidates[static_cast<std::size_t>(j)].y});
+    }
+    IdentifyOptions thesis;
+    thesis.method = IdentifyMethod::thesis;
+    thesis.image_from_face = calibration_.image_from_face;
+    const Identification id =
+        identifyPoints(calibration_.layout, nominalPositions(calibration_.layout), points, thesis);
+    if (id.complete()) {
+      std::vector<std::int32_t> reordered(m);
+      for (std::size_t i = 0; i < m; ++i) reordered[i] = choice[*id.candidate_of_marker[i]];
+      if (reordered != choice) {
+        ++summary_.swaps_resolved;
+        choice = reordered;
+      }
+    }
+  }
+  commit(frame, choice);
+}
+
+Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
+                 const TrackerOptions& options, const Progress& progress, TrackSummary* summary) {
+  Tracker tracker(calibration, options);
+  const std::vector<std::string> ids = calibration.layout.ids();
+  Clip clip(tracksLayout(ids));
+  clip.reserve(frames.size());
+  const auto total = static_cast<std::int64_t>(frames.size());
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    if ((f & 255) == 0) {
+      progress.checkCancelled();
+      progress.report(static_cast<std::int64_t>(f), total, "track");
+    }
+    if (!clip.empty() && frames[f].time_ms <= clip.endMs()) {
+      throw InputError("detections: frame " + std::to_string(frames[f].frame) + " at " +
+                       std::to_string(frames[f].time_ms) +
+                       " ms does not come after the previous "
+                       "frame's " +
+                       std::to_string(clip.endMs()) + " ms; detect again from the video");
+    }
+    const auto& obs = tracker.update(frames[f]);
+    Frame out(frames[f].time_ms, ids.size() * 3);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;
+      out.set(i * 3, obs[i].x, state);
+      out.set(i * 3 + 1, obs[i].y, state);
+      out.set(i * 3 + 2, obs[i].area_px2, state);
+    }
+    clip.append(std::move(out));
+  }
+  progress.report(total, total, "track");
+  if (summary) *summary = tracker.summary();
+  return clip;
+}
+
+}  // namespace ilme::markers
