@@ -150,8 +150,10 @@ Project loadProject(const fs::path& path) {
   }
   project.filters.moving_average_window = static_cast<int>(window);
   project.filters.one_euro_min_cutoff_hz =
-      r.number(filters, "one_euro_min_cutoff_hz", "filters.one_euro_min_cutoff_hz", 1.0);
-  project.filters.one_euro_beta = r.number(filters, "one_euro_beta", "filters.one_euro_beta", 0.02);
+      r.number(filters, "one_euro_min_cutoff_hz", "filters.one_euro_min_cutoff_hz",
+               project.filters.one_euro_min_cutoff_hz);
+  project.filters.one_euro_beta =
+      r.number(filters, "one_euro_beta", "filters.one_euro_beta", project.filters.one_euro_beta);
   if (project.filters.one_euro_min_cutoff_hz <= 0) {
     r.fail("filters.one_euro_min_cutoff_hz", "must be above 0 Hz");
   }

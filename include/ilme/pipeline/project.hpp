@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "ilme/filters/one_euro.hpp"
 #include "ilme/pipeline/cut_list.hpp"
 
 namespace ilme::pipeline {
@@ -28,10 +29,11 @@ struct HeadSettings {
 };
 
 struct MarkerFilterSettings {
-  std::string smoothing = "one-euro";  // one-euro | moving-average | none
+  std::string smoothing = "one-euro";  // one-euro | moving-average | none (bench/smoothing_bench)
   int moving_average_window = 2;       // samples each side (thesis: 2)
-  double one_euro_min_cutoff_hz = 1.0; // lower = less jitter at rest, more lag
-  double one_euro_beta = 0.02;         // higher = less lag in fast motion
+  // One Euro settings; defaults are the filter's own (include/ilme/filters/one_euro.hpp).
+  double one_euro_min_cutoff_hz = filters::OneEuroOptions{}.min_cutoff_hz;
+  double one_euro_beta = filters::OneEuroOptions{}.beta;
 };
 
 struct Project {

@@ -1,0 +1,38 @@
+// `ilme demo`: the whole pipeline on the bundled default capture, scored against its truth.
+//
+// 1. renders the default synthetic capture (synth::DemoOptions::demoCaptureOptions(): a fixed
+//    seed, 720p30, speech, taps, sensor log) into DIR/capture;
+// 2. calibrates from the capture's neutral / min / max times -> DIR/calibration.json;
+// 3. writes a project with two takes cut from the footage -> DIR/demo.json, DIR/cuts.csv;
+// 4. processes it (tracking, head, normalization, rig, takes, audio) -> DIR/out/;
+// 5. exports the takes as glTF (skinned default head) and the first take as BVH and Live Link CSV;
+// 6. scores tracking and head rotation against the capture's truth.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "ilme/model/progress.hpp"
+#include "ilme/synth/demo.hpp"
+
+namespace ilme::pipeline {
+
+struct FullDemoOptions {
+  std::filesystem::path folder = "ilme-demo";  // everything the demo writes goes here
+  synth::CaptureOptions capture = synth::DemoOptions::demoCaptureOptions();
+  Status validate() const;
+};
+
+struct FullDemoSummary {
+  std::filesystem::path folder;
+  std::vector<std::string> lines;               // one per step, for the command to print
+  std::vector<std::filesystem::path> results;   // files a user wants to open
+  double tracking_rms_px = 0.0;                 // found markers vs truth
+  double tracking_wrong_percent = 0.0;          // found > 3 px from truth
+  double head_rms_deg = 0.0;                    // head angles vs truth (all three axes)
+};
+
+FullDemoSummary runFullDemo(const FullDemoOptions& options, const Progress& progress = {});
+
+}  // namespace ilme::pipeline
