@@ -13,5 +13,6 @@ int runHead(const QStringList& args);
 int runDetect(const QStringList& args);
 int runSynth(const QStringList& args);
 int runDemo(const QStringList& args);
+int runExport(const QStringList& args);
 
 }  // namespace ilme::app

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"detect", "find marker candidates in every frame of a video", ilme::app::runDetect},
     {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},
     {"demo", "run the bundled default capture through the pipeline", ilme::app::runDemo},
+    {"export", "write takes as glTF, BVH, CSV or Live Link Face CSV", ilme::app::runExport},
 };
 
 void printUsage(std::ostream& out) {

@@ -1,0 +1,52 @@
+#include "cli.hpp"
+#include "commands.hpp"
+#include "ilme/export/animation_export.hpp"
+
+namespace ilme::app {
+
+int runExport(const QStringList& args) {
+  QCommandLineParser parser;
+  setupParser(parser,
+              "Export an animation file's takes for game engines and DCC tools: glTF 2.0 binary "
+              "with the rigged default head (or its skeleton), BVH, a CSV of every channel, or "
+              "Live Link Face CSV (docs/export.md).");
+  parser.addPositionalArgument("ANIMATION", "the animation file (.ilmeanim)");
+  parser.addOption({"format", "glb, bvh, csv or livelink", "FORMAT", "glb"});
+  parser.addOption({{"o", "output"}, "the file to write", "FILE"});
+  parser.addOption({"take", "the take to export", "NAME"});
+  parser.addOption({"all", "export every take (glb and csv)"});
+  parser.addOption({"skeleton-only", "glb: the skeleton and animations, no mesh"});
+  if (auto done = parseArguments(parser, args)) return *done;
+  return runGuarded("export", [&] {
+    exporter::ExportRequest request;
+    request.animation = requirePositional(parser, 1, "ANIMATION")[0].toStdString();
+    const std::string format = optionString(parser, "format");
+    if (format == "glb") {
+      request.format = exporter::ExportFormat::glb;
+    } else if (format == "bvh") {
+      request.format = exporter::ExportFormat::bvh;
+    } else if (format == "csv") {
+      request.format = exporter::ExportFormat::csv;
+    } else if (format == "livelink") {
+      request.format = exporter::ExportFormat::livelink;
+    } else {
+      throw UsageError{"--format is '" + format + "'; use glb, bvh, csv or livelink"};
+    }
+    if (!parser.isSet("output")) throw UsageError{"-o FILE (the file to write) is required"};
+    request.output = optionPath(parser, "output");
+    if (parser.isSet("take") && parser.isSet("all")) {
+      throw UsageError{"give either --take NAME or --all, not both"};
+    }
+    if (parser.isSet("take")) request.take = optionString(parser, "take");
+    request.all_takes = parser.isSet("all");
+    request.skeleton_only = parser.isSet("skeleton-only");
+    if (request.skeleton_only && request.format != exporter::ExportFormat::glb) {
+      throw UsageError{"--skeleton-only applies to --format glb only"};
+    }
+    const exporter::ExportSummary summary = exporter::exportAnimation(request);
+    say(request.output.string() + ": " + summary.brief());
+    return kExitOk;
+  });
+}
+
+}  // namespace ilme::app
