@@ -14,5 +14,6 @@ int runDetect(const QStringList& args);
 int runSynth(const QStringList& args);
 int runDemo(const QStringList& args);
 int runExport(const QStringList& args);
+int runRender(const QStringList& args);
 
 }  // namespace ilme::app

@@ -23,6 +23,7 @@ const Command kCommands[] = {
     {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},
     {"demo", "run the bundled default capture through the pipeline", ilme::app::runDemo},
     {"export", "write takes as glTF, BVH, CSV or Live Link Face CSV", ilme::app::runExport},
+    {"render", "render a take on the head into an MP4 with its audio", ilme::app::runRender},
 };
 
 void printUsage(std::ostream& out) {
