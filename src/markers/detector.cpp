@@ -45,6 +45,71 @@ Status DetectorOptions::validate() const {
 }
 
 namespace {
+// One row of the adaptive threshold: window sums from the prefix, the exact integer decision and
+// the excess over the rounded mean. Restrict pointers let the compiler vectorise it.
+__attribute__((optimize("O3"), target_clones("avx2", "default"))) void windowRow(
+    const std::uint8_t* __restrict in, const std::uint32_t* __restrict left,
+    const std::uint32_t* __restrict right, std::uint32_t n, std::uint32_t k, float inverse_n,
+    std::uint8_t* __restrict out, std::uint8_t* __restrict ex, int width) {
+  for (int x = 0; x < width; ++x) {
+    const std::uint32_t sum = right[x] - left[x];
+    const std::uint32_t luma = in[x];
+    out[x] = luma * n >= sum + k ? 255 : 0;
+    const int mean = static_cast<int>(static_cast<float>(static_cast<int>(sum)) * inverse_n + 0.5f);
+    const int e = static_cast<int>(luma) - mean;
+    ex[x] = static_cast<std::uint8_t>(e > 0 ? e : 0);
+  }
+}
+
+__attribute__((optimize("O3"), target_clones("avx2", "default"))) void slideColumns(
+    std::uint32_t* __restrict sums, const std::uint8_t* __restrict add,
+    const std::uint8_t* __restrict drop, int width) {
+  for (int x = 0; x < width; ++x) sums[x] = sums[x] + add[x] - drop[x];
+}
+
+// The adaptive threshold in one pass, about twice as fast as boxFilter + subtract + threshold:
+// foreground (255) where luma > mean + offset, with mean the exact average of the block x block
+// window around the pixel (borders replicated, as adaptiveThreshold's BORDER_REPLICATE). Running
+// column sums slide down the image; each row's window sums come from a prefix sum of the column
+// sums. The decision is made in integers (luma * N >= sum + K), so it is exact; `excess` gets
+// luma - round(mean), saturated at 0, for the centre weights.
+__attribute__((optimize("O3"))) void adaptiveMeanBinary(const cv::Mat& src, int block,
+                                                        double offset,
+                                                        std::vector<std::uint32_t>& column_sums,
+                                                        std::vector<std::uint32_t>& prefix,
+                                                        cv::Mat& binary, cv::Mat& excess) {
+  const int width = src.cols;
+  const int height = src.rows;
+  const int r = block / 2;
+  const auto n = static_cast<std::uint32_t>(block * block);
+  // luma * N > sum + offset * N  <=>  luma * N >= sum + floor(offset * N) + 1.
+  const auto k = static_cast<std::uint32_t>(std::floor(offset * n)) + 1u;
+  const float inverse_n = 1.0f / static_cast<float>(n);
+  binary.create(height, width, CV_8UC1);
+  excess.create(height, width, CV_8UC1);
+  column_sums.assign(width, 0);
+  prefix.resize(static_cast<std::size_t>(width) + 2 * r + 1);
+  auto row = [&](int y) { return src.ptr<std::uint8_t>(std::clamp(y, 0, height - 1)); };
+  std::uint32_t* sums = column_sums.data();
+  for (int dy = -r; dy <= r; ++dy) {
+    const std::uint8_t* in = row(dy);
+    for (int x = 0; x < width; ++x) sums[x] += in[x];
+  }
+  std::uint32_t* p = prefix.data();
+  for (int y = 0; y < height; ++y) {
+    // Prefix over the row extended by r replicated columns on each side.
+    std::uint32_t acc = 0;
+    p[0] = 0;
+    for (int i = 0; i < r; ++i) p[i + 1] = acc += sums[0];
+    for (int x = 0; x < width; ++x) p[r + x + 1] = acc += sums[x];
+    for (int i = 0; i < r; ++i) p[r + width + i + 1] = acc += sums[width - 1];
+    windowRow(src.ptr<std::uint8_t>(y), p, p + 2 * r + 1, n, k, inverse_n,
+              binary.ptr<std::uint8_t>(y), excess.ptr<std::uint8_t>(y), width);
+    // Slide the column sums down one row.
+    if (y + 1 < height) slideColumns(sums, row(y + 1 + r), row(y - r), width);
+  }
+}
+
 double areaScale(const DetectorOptions& options, int width, int height) {
   if (!options.scale_area_with_resolution) return 1.0;
   const double side = std::min(width, height) / 720.0;
@@ -58,6 +123,21 @@ double DetectorOptions::minAreaFor(int width, int height) const {
 
 double DetectorOptions::maxAreaFor(int width, int height) const {
   return max_area_px2 * areaScale(*this, width, height);
+}
+
+cv::Mat thresholdImage(const cv::Mat& luma, const DetectorOptions& options) {
+  CV_Assert(luma.type() == CV_8UC1);
+  throwIfInvalid(options.validate(), "detector options");
+  cv::Mat binary;
+  cv::Mat excess;
+  if (options.threshold == ThresholdMode::kAdaptiveMean) {
+    std::vector<std::uint32_t> sums;
+    std::vector<std::uint32_t> prefix;
+    adaptiveMeanBinary(luma, options.block_size_px, options.offset, sums, prefix, binary, excess);
+  } else {
+    cv::threshold(luma, binary, options.global_threshold, 255, cv::THRESH_BINARY);
+  }
+  return binary;
 }
 
 MarkerDetector::MarkerDetector(DetectorOptions options) : options_(std::move(options)) {
@@ -91,14 +171,13 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
   // excess = luma - base (saturated at 0); foreground where excess > cut.
   double cut = 0.0;
   if (options_.threshold == ThresholdMode::kAdaptiveMean) {
-    cv::boxFilter(src, mean_, CV_8U, cv::Size(options_.block_size_px, options_.block_size_px),
-                  cv::Point(-1, -1), true, cv::BORDER_REPLICATE | cv::BORDER_ISOLATED);
-    cv::subtract(src, mean_, excess_);
+    adaptiveMeanBinary(src, options_.block_size_px, options_.offset, column_sums_, prefix_, binary_,
+                       excess_);
     cut = options_.offset;
   } else {
     cv::subtract(src, cv::Scalar(options_.global_threshold), excess_);
+    cv::threshold(excess_, binary_, 0, 255, cv::THRESH_BINARY);
   }
-  cv::threshold(excess_, binary_, cut, 255, cv::THRESH_BINARY);
   cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
 
   for (std::size_t i = 0; i < contours_.size(); ++i) {

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "ilme/model/status.hpp"
 #include "markers/detect_synthetic.hpp"
@@ -208,4 +210,51 @@ TEST_CASE("detector options that make no sense are rejected with the field named
   CHECK_THAT(options.validate().message(), Catch::Contains("max_area_px2"));
   CHECK_THROWS_AS(MarkerDetector(options), InputError);
   CHECK(DetectorOptions{}.validate().isOk());
+}
+
+TEST_CASE("the adaptive threshold is luma > exact window mean + offset with replicated borders") {
+  std::mt19937 random(12);
+  std::uniform_int_distribution<int> value(0, 255);
+  for (const auto& [width, height] : {std::pair{37, 23}, std::pair{64, 48}}) {
+    cv::Mat luma(height, width, CV_8UC1);
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) luma.at<std::uint8_t>(y, x) = std::uint8_t(value(random));
+    }
+    for (const int block : {3, 7, 41}) {
+      for (const double offset : {0.0, 10.5, 30.0}) {
+        DetectorOptions options;
+        options.block_size_px = block;
+        options.offset = offset;
+        const cv::Mat binary = thresholdImage(luma, options);
+        cv::Mat opencv;
+        cv::adaptiveThreshold(luma, opencv, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY,
+                              block, -offset);
+        int wrong = 0;
+        int opencv_disagrees_clearly = 0;
+        const int r = block / 2;
+        for (int y = 0; y < height; ++y) {
+          for (int x = 0; x < width; ++x) {
+            double sum = 0.0;
+            for (int dy = -r; dy <= r; ++dy) {
+              for (int dx = -r; dx <= r; ++dx) {
+                sum += luma.at<std::uint8_t>(std::clamp(y + dy, 0, height - 1),
+                                             std::clamp(x + dx, 0, width - 1));
+              }
+            }
+            const double mean = sum / (block * block);
+            const double margin = luma.at<std::uint8_t>(y, x) - mean - offset;
+            const bool expected = margin > 0.0;
+            if ((binary.at<std::uint8_t>(y, x) == 255) != expected) ++wrong;
+            // OpenCV rounds the mean first: it may differ only within one luma level.
+            if (std::abs(margin) > 1.0 && (opencv.at<std::uint8_t>(y, x) == 255) != expected) {
+              ++opencv_disagrees_clearly;
+            }
+          }
+        }
+        INFO(width << "x" << height << " block " << block << " offset " << offset);
+        CHECK(wrong == 0);
+        CHECK(opencv_disagrees_clearly == 0);
+      }
+    }
+  }
 }

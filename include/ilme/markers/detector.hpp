@@ -4,8 +4,10 @@
 // detector
 //   1. binarises the luma image: by default with a local (adaptive) threshold, a pixel is
 //      foreground when luma > mean of the block_size_px x block_size_px window around it + offset
-//      (OpenCV's adaptiveThreshold, ADAPTIVE_THRESH_MEAN_C, with C = -offset), which tolerates
-//      uneven lighting; or with one global threshold, luma > global_threshold;
+//      (OpenCV's adaptiveThreshold, ADAPTIVE_THRESH_MEAN_C, with C = -offset and borders
+//      replicated; computed in one pass with the exact mean, where OpenCV first rounds the mean
+//      to an integer), which tolerates uneven lighting; or with one global threshold,
+//      luma > global_threshold;
 //   2. finds the outer contours of the foreground regions (findContours) and their oriented boxes
 //      (minAreaRect);
 //   3. drops regions smaller than the minimum area (25 px² at 720p in the thesis: glints in eyes
@@ -74,6 +76,10 @@ struct DetectorOptions {
   double maxAreaFor(int width, int height) const;
 };
 
+// The binary image the detector finds regions in (255 = foreground), for the whole image (the ROI
+// is not applied): what the calibration view shows while the user tunes the threshold.
+cv::Mat thresholdImage(const cv::Mat& luma, const DetectorOptions& options);
+
 class MarkerDetector {
  public:
   // Throws InputError when the options do not validate.
@@ -89,8 +95,9 @@ class MarkerDetector {
 
  private:
   DetectorOptions options_;
-  cv::Mat mean_;
-  cv::Mat excess_;  // luma - threshold, saturated at 0
+  std::vector<std::uint32_t> column_sums_;  // adaptive threshold: running window column sums
+  std::vector<std::uint32_t> prefix_;
+  cv::Mat excess_;  // luma - local mean (or - global threshold), saturated at 0
   cv::Mat binary_;
   cv::Mat mask_;
   std::vector<std::vector<cv::Point>> contours_;

@@ -1,0 +1,214 @@
+// Detection speed: decode-only against decode + detect, with 1 and 2 detection threads, on
+// synthetic 1280x720 30 fps and 1920x1080 60 fps H.264 captures of 20 s (ilme synth), and peak
+// memory for a short and a long clip. Goal (issue 3): decode + detect >= 0.9 of decode-only on
+// 2 cores; memory flat with clip length. Prints figures only; never fails on timing.
+//
+//   build/bench/detect_bench [--clips DIR] [--seconds S]
+//
+// The clips are rendered once into DIR (default /tmp/ilme-detect-bench) and reused.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ilme/markers/detect_video.hpp"
+#include "ilme/markers/detector.hpp"
+#include "ilme/media/video_source.hpp"
+#include "ilme/synth/capture.hpp"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// CPU seconds (user + system) of this process so far, all threads.
+double cpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// CPU ms per frame of the last measured run (the machine is shared: CPU time is what the two
+// cores would be busy with if they were ours alone).
+double g_cpu_ms_per_frame = 0.0;
+
+fs::path ensureClip(const fs::path& dir, int width, int height, double fps, double seconds) {
+  const std::string name = std::to_string(width) + "x" + std::to_string(height) + "_" +
+                           std::to_string(static_cast<int>(fps)) + "fps_" +
+                           std::to_string(static_cast<int>(seconds)) + "s";
+  const fs::path folder = dir / name;
+  const fs::path video = folder / "capture.mp4";
+  if (fs::exists(video)) return video;
+  ilme::synth::CaptureOptions options;
+  options.width = width;
+  options.height = height;
+  options.fps = fps;
+  options.duration_s = seconds;
+  options.audio = false;
+  options.sensors = false;
+  std::printf("rendering %s with ilme synth ...\n", name.c_str());
+  std::fflush(stdout);
+  const auto summary = ilme::synth::generateCapture(options, folder);
+  std::printf("  %s\n", summary.brief().c_str());
+  return video;
+}
+
+// Frames per second of decoding alone (luma, the detection fast path).
+double decodeOnlyFps(const fs::path& video, std::int64_t* frames_out) {
+  const auto start = Clock::now();
+  const double cpu = cpuSeconds();
+  ilme::media::VideoSource source(video, {.colour = false, .decoder_threads = 2});
+  std::int64_t frames = 0;
+  while (source.next()) ++frames;
+  *frames_out = frames;
+  g_cpu_ms_per_frame = 1000.0 * (cpuSeconds() - cpu) / frames;
+  return frames / secondsSince(start);
+}
+
+ilme::markers::DetectVideoSummary decodeDetect(const fs::path& video, int threads) {
+  ilme::markers::DetectVideoOptions options;
+  options.threads = threads;
+  options.decoder_threads = 2;
+  const double cpu = cpuSeconds();
+  auto summary =
+      ilme::markers::detectVideo(video, options, [](ilme::markers::FrameCandidates&&) {});
+  g_cpu_ms_per_frame = 1000.0 * (cpuSeconds() - cpu) / summary.frames;
+  return summary;
+}
+
+// Detection alone on frames already in memory, one thread: ms per frame.
+double detectOnlyMs(const fs::path& video, int frames) {
+  ilme::media::VideoSource source(video);
+  std::vector<ilme::media::VideoFrame> images;
+  while (static_cast<int>(images.size()) < frames) {
+    auto frame = source.next();
+    if (!frame) break;
+    images.push_back(std::move(*frame));
+  }
+  ilme::markers::MarkerDetector detector;
+  std::size_t candidates = 0;
+  timespec t0{}, t1{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);  // CPU time: robust on a shared machine
+  for (int pass = 0; pass < 3; ++pass) {
+    for (const auto& image : images) candidates += detector.detect(image).size();
+  }
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+  const double ms =
+      (1000.0 * (t1.tv_sec - t0.tv_sec) + 1e-6 * (t1.tv_nsec - t0.tv_nsec)) / (3.0 * images.size());
+  if (candidates == 0) std::printf("  (no candidates found)\n");
+  return ms;
+}
+
+// Peak resident memory (MB) of detecting `video` in a child process.
+double peakRssMb(const fs::path& video, int threads) {
+  std::fflush(stdout);
+  const pid_t child = fork();
+  if (child == 0) {
+    try {
+      decodeDetect(video, threads);
+    } catch (...) {
+      _exit(1);
+    }
+    _exit(0);
+  }
+  int status = 0;
+  rusage usage{};
+  wait4(child, &status, 0, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+fs::path makeLongerClip(const fs::path& source, const fs::path& out, int repeats, double seconds) {
+  if (fs::exists(out)) return out;
+  std::string command = "ffmpeg -nostdin -v error -y ";
+  if (repeats > 1) command += "-stream_loop " + std::to_string(repeats - 1) + " ";
+  command += "-i '" + source.string() + "' ";
+  if (seconds > 0) command += "-t " + std::to_string(seconds) + " ";
+  command += "-c copy '" + out.string() + "'";
+  if (std::system(command.c_str()) != 0) std::printf("ffmpeg failed: %s\n", command.c_str());
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fs::path dir = "/tmp/ilme-detect-bench";
+  double seconds = 20.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (flag == "--clips") dir = argv[i + 1];
+    if (flag == "--seconds") seconds = std::atof(argv[i + 1]);
+  }
+  fs::create_directories(dir);
+  struct Case {
+    int width, height;
+    double fps;
+  };
+  const Case cases[] = {{1280, 720, 30.0}, {1920, 1080, 60.0}};
+  std::vector<fs::path> clips;
+  for (const Case& c : cases) clips.push_back(ensureClip(dir, c.width, c.height, c.fps, seconds));
+
+  std::printf("\nDetection speed (%u cores; thesis: 38 fps for 720p30 on one core, table 4.1)\n",
+              std::thread::hardware_concurrency());
+  std::printf("%-16s %10s %12s %12s %8s %8s %10s %10s\n", "clip", "decode fps", "detect 1 thr",
+              "detect 2 thr", "ratio 1", "ratio 2", "x realtime", "x thesis");
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const Case& c = cases[i];
+    std::int64_t frames = 0;
+    // Warm the file cache, then measure each mode twice and keep the best run.
+    decodeOnlyFps(clips[i], &frames);
+    double decode = 0.0, one = 0.0, two = 0.0;
+    double cpu_decode = 1e9, cpu_one = 1e9, cpu_two = 1e9;
+    double candidates = 0.0;
+    for (int run = 0; run < 3; ++run) {
+      decode = std::max(decode, decodeOnlyFps(clips[i], &frames));
+      cpu_decode = std::min(cpu_decode, g_cpu_ms_per_frame);
+      const auto s1 = decodeDetect(clips[i], 1);
+      one = std::max(one, s1.fps());
+      cpu_one = std::min(cpu_one, g_cpu_ms_per_frame);
+      const auto s2 = decodeDetect(clips[i], 2);
+      two = std::max(two, s2.fps());
+      cpu_two = std::min(cpu_two, g_cpu_ms_per_frame);
+      candidates = s2.candidatesPerFrame();
+    }
+    char label[64];
+    std::snprintf(label, sizeof(label), "%dx%d@%.0f", c.width, c.height, c.fps);
+    std::printf("%-16s %10.0f %12.0f %12.0f %8.2f %8.2f %10.1f %10.1f\n", label, decode, one, two,
+                one / decode, two / decode, two / c.fps, two / 38.0);
+    std::printf(
+        "  %lld frames, %.1f candidates per frame, detection alone %.2f ms/frame on one "
+        "thread\n",
+        static_cast<long long>(frames), candidates, detectOnlyMs(clips[i], 60));
+    std::printf(
+        "  CPU ms per frame: decode %.2f, decode+detect %.2f (1 thr) %.2f (2 thr); "
+        "CPU ratio %.2f / %.2f\n",
+        cpu_decode, cpu_one, cpu_two, cpu_decode / cpu_one, cpu_decode / cpu_two);
+    std::fflush(stdout);
+  }
+
+  // Memory: the 720p clip cut to 5 s against the same clip looped to 6x its length.
+  const fs::path short_clip = makeLongerClip(clips[0], dir / "short_5s.mp4", 1, 5.0);
+  const fs::path long_clip = makeLongerClip(clips[0], dir / "long_6x.mp4", 6, 0.0);
+  std::int64_t short_frames = 0, long_frames = 0;
+  decodeOnlyFps(short_clip, &short_frames);
+  decodeOnlyFps(long_clip, &long_frames);
+  const double short_mb = peakRssMb(short_clip, 2);
+  const double long_mb = peakRssMb(long_clip, 2);
+  std::printf("\nPeak memory, decode + detect with 2 threads, 1280x720:\n");
+  std::printf("  %6lld frames: %6.1f MB\n  %6lld frames: %6.1f MB  (ratio %.2f)\n",
+              static_cast<long long>(short_frames), short_mb, static_cast<long long>(long_frames),
+              long_mb, long_mb / short_mb);
+  return 0;
+}
