@@ -252,13 +252,29 @@ RgbImage HeadRenderer::render() {
   image.width = static_cast<int>(shot->getDimension().Width);
   image.height = static_cast<int>(shot->getDimension().Height);
   image.rgb.resize(static_cast<std::size_t>(image.width) * image.height * 3);
-  for (int y = 0; y < image.height; ++y) {
-    for (int x = 0; x < image.width; ++x) {
-      const video::SColor c = shot->getPixel(static_cast<u32>(x), static_cast<u32>(y));
-      std::uint8_t* out = &image.rgb[3 * (static_cast<std::size_t>(y) * image.width + x)];
-      out[0] = static_cast<std::uint8_t>(c.getRed());
-      out[1] = static_cast<std::uint8_t>(c.getGreen());
-      out[2] = static_cast<std::uint8_t>(c.getBlue());
+  if (shot->getColorFormat() == video::ECF_A8R8G8B8) {
+    // Fast path: 32-bit pixels, B, G, R, A in memory order (little endian).
+    const auto* data = static_cast<const std::uint8_t*>(shot->lock());
+    const u32 pitch = shot->getPitch();
+    for (int y = 0; y < image.height; ++y) {
+      const std::uint8_t* row = data + static_cast<std::size_t>(y) * pitch;
+      std::uint8_t* out = &image.rgb[3 * static_cast<std::size_t>(y) * image.width];
+      for (int x = 0; x < image.width; ++x, row += 4, out += 3) {
+        out[0] = row[2];
+        out[1] = row[1];
+        out[2] = row[0];
+      }
+    }
+    shot->unlock();
+  } else {
+    for (int y = 0; y < image.height; ++y) {
+      for (int x = 0; x < image.width; ++x) {
+        const video::SColor c = shot->getPixel(static_cast<u32>(x), static_cast<u32>(y));
+        std::uint8_t* out = &image.rgb[3 * (static_cast<std::size_t>(y) * image.width + x)];
+        out[0] = static_cast<std::uint8_t>(c.getRed());
+        out[1] = static_cast<std::uint8_t>(c.getGreen());
+        out[2] = static_cast<std::uint8_t>(c.getBlue());
+      }
     }
   }
   shot->drop();
