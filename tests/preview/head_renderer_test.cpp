@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <csignal>
 
 #include "ilme/character/b3d.hpp"
 #include "ilme/character/default_head.hpp"
@@ -179,4 +180,19 @@ TEST_CASE("render options outside their range are refused") {
   options.width_px = 8;
   CHECK_FALSE(options.validate().isOk());
   CHECK_THROWS_AS(preview::HeadRenderer(options), InputError);
+}
+
+TEST_CASE("creating the renderer leaves the process's SIGINT and SIGTERM handlers as they were") {
+  struct sigaction before_int {
+  }, before_term{}, after_int{}, after_term{};
+  sigaction(SIGINT, nullptr, &before_int);
+  sigaction(SIGTERM, nullptr, &before_term);
+  {
+    preview::HeadRenderer renderer(smallOptions());
+    renderer.render();
+    sigaction(SIGINT, nullptr, &after_int);
+    sigaction(SIGTERM, nullptr, &after_term);
+  }
+  CHECK(after_int.sa_handler == before_int.sa_handler);
+  CHECK(after_term.sa_handler == before_term.sa_handler);
 }
