@@ -43,7 +43,7 @@ Status FusionOptions::validate() const {
     return Status::invalid("magnetic tolerances must be positive");
   }
   if (!(rest_gyro_deg_per_s > 0 && rest_accel_m_per_s2 > 0 && rest_min_s >= 0 &&
-        tau_bias_rest_s > 0 && bias_gain_motion >= 0 && max_bias_deg_per_s >= 0)) {
+        bias_gain_motion >= 0 && max_bias_deg_per_s >= 0)) {
     return Status::invalid("rest detection and bias settings must be positive");
   }
   return Status::ok();
@@ -86,6 +86,9 @@ void OrientationFusion::reset(const glm::dquat& world_from_sensor, const glm::dv
   bias_ = bias;
   lp_ready_ = false;
   rest_time_s_ = 0.0;
+  rest_gyro_sum_ = glm::dvec3(0.0), rest_count_ = 0;
+  rest_recent_.clear();
+  angular_accel_ = glm::dvec3(0.0), last_rate_ = glm::dvec3(0.0);
   accel_reject_left_s_ = 0.0;
   mag_disturbed_s_ = 0.0;
 }
@@ -103,32 +106,64 @@ void OrientationFusion::update(const ImuSample& s, double dt) {
     if (!lp_ready_) gyro_lp_ = s.gyro_rad_per_s;
     gyro_lp_ += (s.gyro_rad_per_s - gyro_lp_) * lowpassAlpha(dt, 0.1);
   }
-  if (s.has_accel) {
+  // A short accelerometer spike (a tap) neither breaks nor extends a still period.
+  const bool spike =
+      s.has_accel && lp_ready_ &&
+      glm::length(s.accel_m_per_s2 - accel_lp_sensor_) > options_.accel_reject_m_per_s2;
+  if (s.has_accel && !spike) {
     if (!lp_ready_) accel_lp_sensor_ = s.accel_m_per_s2;
     accel_lp_sensor_ += (s.accel_m_per_s2 - accel_lp_sensor_) * lowpassAlpha(dt, 0.5);
   }
   const bool steady =
       s.has_gyro && s.has_accel && glm::length(gyro_lp_) < options_.rest_gyro_deg_per_s * kDeg &&
-      glm::length(s.accel_m_per_s2 - accel_lp_sensor_) < options_.rest_accel_m_per_s2;
+      (spike || glm::length(s.accel_m_per_s2 - accel_lp_sensor_) < options_.rest_accel_m_per_s2);
   rest_time_s_ = steady ? rest_time_s_ + dt : 0.0;
+  // The bias is the mean rate over the still period, leaving out its first and last 0.5 s
+  // (the head slowing down and starting again at rates below the rest threshold).
+  clock_s_ += dt;
+  if (steady) {
+    if (rest_time_s_ == dt) rest_start_s_ = clock_s_;
+    rest_recent_.emplace_back(clock_s_, s.gyro_rad_per_s);
+    while (!rest_recent_.empty() && rest_recent_.front().first < clock_s_ - 0.5) {
+      if (rest_recent_.front().first >= rest_start_s_ + 0.5) {
+        rest_gyro_sum_ += rest_recent_.front().second, ++rest_count_;
+      }
+      rest_recent_.pop_front();
+    }
+  } else {
+    rest_gyro_sum_ = glm::dvec3(0.0), rest_count_ = 0;
+    rest_recent_.clear();
+  }
   const bool rest = atRest();
   if (rest) {
     ++diag_.rest_samples;
-    bias_ += (gyro_lp_ - bias_) * lowpassAlpha(dt, options_.tau_bias_rest_s);
+    if (rest_count_ > 0) bias_ = rest_gyro_sum_ / double(rest_count_);
   }
 
   // Strapdown integration.
-  if (s.has_gyro) q_ = glm::normalize(q_ * quatExp((s.gyro_rad_per_s - bias_) * dt));
+  const glm::dvec3 rate = s.gyro_rad_per_s - bias_;
+  if (s.has_gyro) q_ = glm::normalize(q_ * quatExp(rate * dt));
+
+  // Lever arm: the sensor's own linear acceleration as it swings about the rotation centre.
+  glm::dvec3 accel = s.accel_m_per_s2;
+  if (s.has_gyro && glm::length(options_.lever_arm_m) > 0.0) {
+    if (lp_ready_ && dt > 0.0) {
+      angular_accel_ += ((rate - last_rate_) / dt - angular_accel_) * lowpassAlpha(dt, 0.02);
+    }
+    last_rate_ = rate;
+    const glm::dvec3& r = options_.lever_arm_m;
+    accel -= glm::cross(angular_accel_, r) + glm::cross(rate, glm::cross(rate, r));
+  }
 
   // Tilt: low-pass gravity in the world frame, turn "up" toward it.
   if (s.has_accel) {
-    const double norm = glm::length(s.accel_m_per_s2);
+    const double norm = glm::length(accel);
     if (std::abs(norm - kStandardGravity) > options_.accel_reject_m_per_s2) {
       accel_reject_left_s_ = options_.accel_reject_hold_s;
     }
     const bool rejected = accel_reject_left_s_ > 0.0;
     accel_reject_left_s_ -= dt;
-    const glm::dvec3 a_world = q_ * s.accel_m_per_s2;
+    const glm::dvec3 a_world = q_ * accel;
     if (!lp_ready_) accel_lp_world_ = a_world;
     if (rejected) {
       ++diag_.accel_rejected;

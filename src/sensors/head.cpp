@@ -151,6 +151,9 @@ HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& option
   } else {
     FusionOptions fo = options.fusion;
     fo.use_magnetometer = mode == HeadMode::imu9;
+    if (options.frame == HeadFrame::head && glm::length(fo.lever_arm_m) == 0.0) {
+      fo.lever_arm_m = phone_from_head * options.rig_lever_arm_head_m;
+    }
     const std::vector<glm::dquat> q =
         estimateOrientation(all, fo, &result.summary.fusion, progress);
     const glm::dquat yup_from_enu = yupFromEnu();

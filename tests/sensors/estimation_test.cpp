@@ -58,7 +58,7 @@ HeadOptions headOptions(const synth::SensorLogOptions& o, HeadMode mode) {
 }
 }  // namespace
 
-TEST_CASE("imu9 follows slow head motion with a 0.5 deg/s gyro bias within 3 deg yaw, 1.5 tilt") {
+TEST_CASE("imu9 follows slow head motion with a 0.5 deg/s gyro bias within 1 deg per axis") {
   synth::SensorLogOptions o;
   o.seed = 3;
   o.duration_s = 40;
@@ -66,24 +66,25 @@ TEST_CASE("imu9 follows slow head motion with a 0.5 deg/s gyro bias within 3 deg
   const synth::SensorLog log = simulateSensorLog(o);
   const HeadResult r = estimateHead(recordingOf(log), headOptions(o, HeadMode::imu9));
   const AxisRms e = score(r.head, log.head_truth);
-  CHECK(e.yaw < 3.0);
-  CHECK(e.pitch < 1.5);
-  CHECK(e.roll < 1.5);
+  CHECK(e.yaw < 1.0);
+  CHECK(e.pitch < 1.0);
+  CHECK(e.roll < 1.0);
   CHECK(r.summary.fusion.accel_rejected > 0);  // the taps
 }
 
-TEST_CASE("imu6 learns the gyroscope bias at rest to within 0.05 deg/s") {
+TEST_CASE("imu6 learns the gyroscope bias at rest to within 0.02 deg/s despite taps") {
   synth::SensorLogOptions o;
   o.seed = 5;
   o.duration_s = 20;
   o.motion = synth::HeadMotion::rest;
   o.with_magnetometer = false;
+  o.tap_times_s = {1.0, 1.5, 2.0, 2.5};
   const synth::SensorLog log = simulateSensorLog(o);
   FusionOptions f;
   f.use_magnetometer = false;
   FusionDiagnostics d;
   estimateOrientation(log.samples, f, &d);
-  CHECK(glm::length(d.gyro_bias_rad_per_s - log.gyro_bias_rad_per_s) < 0.05 * kRad);
+  CHECK(glm::length(d.gyro_bias_rad_per_s - log.gyro_bias_rad_per_s) < 0.02 * kRad);
   CHECK(d.rest_samples > 1000);
 }
 
@@ -111,7 +112,7 @@ TEST_CASE("imu9 ignores a magnetic disturbance instead of turning the head") {
   const synth::SensorLog log = simulateSensorLog(o);
   const HeadResult r = estimateHead(recordingOf(log), headOptions(o, HeadMode::imu9));
   CHECK(r.summary.fusion.mag_rejected > 400);
-  CHECK(score(r.head, log.head_truth).yaw < 2.0);
+  CHECK(score(r.head, log.head_truth).yaw < 1.0);
 }
 
 TEST_CASE("tilt mode recovers small pitch and roll and leaves yaw at zero") {
@@ -233,4 +234,18 @@ TEST_CASE("ilme head writes a head CSV and exits 1 naming the file and line on b
   rc = std::system(
       (bin + " head '" + broad + "' -o '" + out + "' --mode spin > /dev/null 2>&1").c_str());
   CHECK(WEXITSTATUS(rc) == 2);
+}
+
+TEST_CASE("imu9 survives fast turns and nods within 1 deg per axis (arm swing removed)") {
+  synth::SensorLogOptions o;
+  o.seed = 6;
+  o.duration_s = 30;
+  o.motion = synth::HeadMotion::fast;
+  o.tap_times_s = {0.5, 1.0};
+  const synth::SensorLog log = simulateSensorLog(o);
+  const HeadResult r = estimateHead(recordingOf(log), headOptions(o, HeadMode::imu9));
+  const AxisRms e = score(r.head, log.head_truth);
+  CHECK(e.yaw < 1.0);
+  CHECK(e.pitch < 1.0);
+  CHECK(e.roll < 1.0);
 }

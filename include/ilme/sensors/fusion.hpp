@@ -10,8 +10,8 @@
 //    `tau_mag_s`, turning the estimate about the vertical only, so a bad magnetometer can never
 //    tilt it; a field whose magnitude or dip angle departs from the reference (metal, a speaker)
 //    is ignored until it returns;
-//  - gyroscope bias: learnt while the sensor is at rest (gyro and accelerometer steady for
-//    `rest_min_s`), and slowly from the tilt and heading corrections while moving.
+//  - gyroscope bias: the mean rate while the sensor is at rest (gyro and accelerometer steady
+//    for `rest_min_s`), and slowly from the tilt and heading corrections while moving.
 // Offline (`estimateOrientation`) runs forward, backward and forward again and averages the last
 // two passes, which removes the filter's lag and lets the start benefit from the whole recording.
 //
@@ -21,9 +21,11 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <glm/gtc/quaternion.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ilme/model/progress.hpp"
@@ -46,10 +48,12 @@ struct FusionOptions {
   double rest_gyro_deg_per_s = 1.5;    // at rest: low-passed |gyro| below this, deg/s
   double rest_accel_m_per_s2 = 0.4;    // ... and |a - low-passed a| below this, m/s^2
   double rest_min_s = 1.5;             // ... for at least this long, s
-  double tau_bias_rest_s = 2.0;        // bias learning time constant at rest, s
-  double bias_gain_motion = 0.0005;    // bias learning from corrections while moving, 1/s^2;
+  double bias_gain_motion = 0.0;       // bias learning from corrections while moving, 1/s^2;
                                        // 0 learns bias only at rest
   double max_bias_deg_per_s = 5.0;     // the bias estimate is clamped to this, deg/s
+  glm::dvec3 lever_arm_m{0.0};         // rotation centre to the sensor, sensor axes, m: removes the
+                                       // sensor's swing (centripetal and tangential) acceleration;
+                                       // 0 = off. A helmet phone: about 0.37 forward, 0.12 up
   bool offline_smoothing = true;       // forward-backward (offline); false = one causal pass
   bool mag_hard_iron = true;           // offline: remove a constant magnetometer offset (sphere fit
                                        // over the recording) when the recording turns enough for it
@@ -94,6 +98,11 @@ class OrientationFusion {
   glm::dvec3 accel_lp_sensor_{0.0};
   bool lp_ready_ = false;
   double rest_time_s_ = 0.0;
+  glm::dvec3 rest_gyro_sum_{0.0};
+  std::int64_t rest_count_ = 0;
+  std::deque<std::pair<double, glm::dvec3>> rest_recent_;  // the last 0.5 s of a still period
+  double clock_s_ = 0.0, rest_start_s_ = 0.0;
+  glm::dvec3 angular_accel_{0.0}, last_rate_{0.0};
   double accel_reject_left_s_ = 0.0;
   double mag_ref_norm_ut_ = 0.0;
   double mag_ref_dip_rad_ = 0.0;

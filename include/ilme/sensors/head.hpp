@@ -67,6 +67,10 @@ struct HeadOptions {
   int tilt_window = 60;           // tilt: MovingAverage window, samples each side (thesis 60)
   double tilt_mu = 0.001;         // tilt: mu of (2.7)
   FusionOptions fusion;           // imu6 / imu9 filter settings
+  // The phone's position relative to the neck pivot, head axes, m (about 0.25 m in front of the
+  // face): its swing acceleration is removed before gravity is trusted (frame head only, used
+  // when fusion.lever_arm_m is zero). (0, 0, 0) turns it off.
+  glm::dvec3 rig_lever_arm_head_m{0.0, 0.12, 0.37};
 
   Status validate() const;
 };

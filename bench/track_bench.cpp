@@ -1,0 +1,274 @@
+// Tracking reliability on synthetic captures (issue 4, bench/README.md "Tracking reliability").
+//
+// For each seed: render a synthetic capture (teeth, lower-lip tucks, glints, helmet wobble) with
+// `ilme synth`'s generator, detect it once into a detections CSV (both cached under
+// /tmp/ilme-track-bench/ so later runs skip them), calibrate on the capture's three calibration
+// frames, track from the detections with the optimal method and with the thesis method, and score
+// against the truth (truth/markers.csv):
+//   identifications  frames a marker is reported `found`
+//   wrong            found farther than 3 px from that marker's truth (or found while hidden)
+//   RMS              position error over the found frames that are right, px
+//   lost             share of frames where the marker is truly visible but reported `lost`
+// Speed: tracking alone (detections in memory) and reading the detections CSV + tracking, fps.
+//
+// Usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress]
+//   defaults 3 seeds, 100 s = 3000 frames each; --stress renders poorer conditions (3x wobble,
+//   twice the noise, brighter skin, uneven light).
+#include <QFile>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ilme/markers/calibrate_video.hpp"
+#include "ilme/markers/detect_video.hpp"
+#include "ilme/markers/detections_csv.hpp"
+#include "ilme/markers/gap_fill.hpp"
+#include "ilme/markers/tracker.hpp"
+#include "ilme/model/clip_csv.hpp"
+#include "ilme/synth/capture.hpp"
+
+namespace fs = std::filesystem;
+using namespace ilme;
+using namespace ilme::markers;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Score {
+  std::int64_t identifications = 0, wrong = 0, wrong_hidden = 0, visible = 0, lost_visible = 0;
+  double sum_sq = 0.0;
+  std::int64_t right = 0;
+  double sum_dx = 0.0, sum_dy = 0.0;
+  void add(const Score& o) {
+    identifications += o.identifications;
+    wrong += o.wrong;
+    wrong_hidden += o.wrong_hidden;
+    visible += o.visible;
+    lost_visible += o.lost_visible;
+    sum_sq += o.sum_sq;
+    right += o.right;
+    sum_dx += o.sum_dx;
+    sum_dy += o.sum_dy;
+  }
+};
+
+std::vector<Score> score(const Clip& tracks, const Clip& truth, std::size_t markers) {
+  std::vector<Score> out(markers);
+  const std::size_t frames = std::min(tracks.size(), truth.size());
+  for (std::size_t f = 0; f < frames; ++f) {
+    const Frame& t = tracks[f];
+    const Frame& g = truth[f];
+    for (std::size_t m = 0; m < markers; ++m) {
+      const std::size_t c = m * 3;
+      Score& s = out[m];
+      const bool visible = g.states[c] == ValueState::observed;
+      if (visible) ++s.visible;
+      if (t.states[c] == ValueState::observed) {
+        ++s.identifications;
+        const double dx = t.values[c] - g.values[c], dy = t.values[c + 1] - g.values[c + 1];
+        const double d = std::hypot(dx, dy);
+        if (!visible) {
+          ++s.wrong;
+          ++s.wrong_hidden;
+        } else if (d > 3.0) {
+          ++s.wrong;
+        } else {
+          s.sum_sq += d * d;
+          s.sum_dx += dx;
+          s.sum_dy += dy;
+          ++s.right;
+        }
+      } else if (visible) {
+        ++s.lost_visible;
+      }
+    }
+  }
+  return out;
+}
+
+std::string pct(std::int64_t part, std::int64_t whole) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f %%", whole ? 100.0 * double(part) / double(whole) : 0.0);
+  return b;
+}
+
+void printTable(const char* title, const std::vector<std::string>& ids,
+                const std::vector<Score>& per_marker) {
+  std::printf("\n%s\n\n", title);
+  std::printf("| marker | identifications | wrong | wrong %% | RMS px | lost / visible |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|\n");
+  Score total;
+  for (std::size_t m = 0; m < ids.size(); ++m) {
+    const Score& s = per_marker[m];
+    total.add(s);
+    std::printf("| %s | %lld | %lld | %s | %.3f | %s |\n", ids[m].c_str(),
+                static_cast<long long>(s.identifications), static_cast<long long>(s.wrong),
+                pct(s.wrong, s.identifications).c_str(),
+                s.right ? std::sqrt(s.sum_sq / double(s.right)) : 0.0,
+                pct(s.lost_visible, s.visible).c_str());
+  }
+  std::printf("| **all** | %lld | %lld | %s | %.3f | %s |\n",
+              static_cast<long long>(total.identifications), static_cast<long long>(total.wrong),
+              pct(total.wrong, total.identifications).c_str(),
+              total.right ? std::sqrt(total.sum_sq / double(total.right)) : 0.0,
+              pct(total.lost_visible, total.visible).c_str());
+  std::printf(
+      "(found while truly hidden: %lld; mean error of right finds dx %+.3f px, dy %+.3f px)\n",
+      static_cast<long long>(total.wrong_hidden),
+      total.right ? total.sum_dx / double(total.right) : 0.0,
+      total.right ? total.sum_dy / double(total.right) : 0.0);
+}
+
+std::array<std::int64_t, 3> calibrationTimes(const fs::path& capture_json) {
+  QFile file(QString::fromStdString(capture_json.string()));
+  if (!file.open(QIODevice::ReadOnly)) throw InputError(capture_json.string() + ": cannot read");
+  const QJsonObject cal =
+      QJsonDocument::fromJson(file.readAll()).object()["calibration"].toObject();
+  std::array<std::int64_t, 3> t{};
+  const char* names[3] = {"neutral", "min", "max"};
+  for (int i = 0; i < 3; ++i) {
+    t[i] = static_cast<std::int64_t>(cal[names[i]].toObject()["frame_time_ms"].toDouble());
+  }
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 3;
+  double duration_s = 100.0;
+  bool fresh = false;
+  bool stress = false;
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
+      seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
+      duration_s = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--fresh"))
+      fresh = true;
+    else if (!std::strcmp(argv[i], "--stress"))
+      stress = true;
+    else {
+      std::fprintf(stderr, "usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress]\n");
+      return 2;
+    }
+  }
+  try {
+    const fs::path root = fs::temp_directory_path() / "ilme-track-bench";
+    std::vector<std::string> ids;
+    std::vector<Score> optimal_total, thesis_total;
+    double track_seconds = 0.0, read_track_seconds = 0.0;
+    std::int64_t tracked_frames = 0;
+    TrackSummary last_summary;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      char name[64];
+      std::snprintf(name, sizeof name, "seed%d-%gs%s", seed, duration_s, stress ? "-stress" : "");
+      const fs::path dir = root / name;
+      const fs::path video = dir / "capture.mp4";
+      const fs::path detections = dir / "detections.csv";
+      if (fresh || !fs::exists(dir / "truth" / "markers.csv") || !fs::exists(video)) {
+        synth::CaptureOptions capture;
+        capture.seed = static_cast<std::uint64_t>(seed);
+        capture.duration_s = duration_s;
+        capture.audio = false;
+        capture.sensors = false;
+        if (stress) {
+          // Poor conditions: 3x the helmet wobble, twice the sensor noise, brighter skin under
+          // uneven light (markers stand out less, teeth and skin glints more).
+          capture.face.wobble_px = 7.5;
+          capture.face.wobble_deg = 4.0;
+          capture.face.noise_luma = 4.0;
+          capture.face.face_luma = 95.0;
+          capture.face.lighting_gradient = 0.6;
+        }
+        const double t0 = now();
+        const auto summary = synth::generateCapture(capture, dir);
+        std::printf("seed %d: generated %s in %.1f s\n", seed, summary.brief().c_str(), now() - t0);
+        fs::remove(detections);
+      }
+      if (!fs::exists(detections)) {
+        const double t0 = now();
+        DetectVideoOptions detect;
+        const auto summary = detectVideoToCsv(video, detections, detect);
+        std::printf("seed %d: detected %s in %.1f s\n", seed, summary.brief().c_str(), now() - t0);
+      }
+      CalibrateVideoOptions cal;
+      cal.layout = defaultMarkerLayout();
+      cal.times_ms = calibrationTimes(dir / "truth" / "capture.json");
+      const Calibration calibration = calibrateVideo(video, cal);
+      const Clip truth = readTracksCsv(dir / "truth" / "markers.csv");
+      ids = calibration.layout.ids();
+
+      double t0 = now();
+      const std::vector<FrameCandidates> frames = readDetectionsCsv(detections);
+      const double read_s = now() - t0;
+      t0 = now();
+      TrackSummary summary;
+      const Clip tracks = trackFrames(calibration, frames, {}, Progress{}, &summary);
+      const double track_s = now() - t0;
+      track_seconds += track_s;
+      read_track_seconds += read_s + track_s;
+      tracked_frames += static_cast<std::int64_t>(frames.size());
+      last_summary = summary;
+      std::printf("seed %d: %s\n", seed, summary.brief().c_str());
+      if (tracks.size() != truth.size()) {
+        std::printf("seed %d: WARNING %zu tracked frames, %zu truth frames\n", seed, tracks.size(),
+                    truth.size());
+      }
+      TrackerOptions thesis;
+      thesis.method = AssignmentMethod::thesis;
+      TrackSummary thesis_summary;
+      const Clip thesis_tracks =
+          trackFrames(calibration, frames, thesis, Progress{}, &thesis_summary);
+
+      const auto s = score(tracks, truth, ids.size());
+      const auto st = score(thesis_tracks, truth, ids.size());
+      if (optimal_total.empty()) {
+        optimal_total.resize(ids.size());
+        thesis_total.resize(ids.size());
+      }
+      for (std::size_t m = 0; m < ids.size(); ++m) {
+        optimal_total[m].add(s[m]);
+        thesis_total[m].add(st[m]);
+      }
+      Score all;
+      for (const auto& x : s) all.add(x);
+      std::printf("seed %d: optimal wrong %s, lost %s of visible; ", seed,
+                  pct(all.wrong, all.identifications).c_str(),
+                  pct(all.lost_visible, all.visible).c_str());
+      Score allt;
+      for (const auto& x : st) allt.add(x);
+      std::printf("thesis wrong %s, lost %s\n", pct(allt.wrong, allt.identifications).c_str(),
+                  pct(allt.lost_visible, allt.visible).c_str());
+    }
+    char title[160];
+    std::snprintf(title, sizeof title,
+                  "Optimal method (default), %d seeds x %g s 1280x720 @ 30 fps%s, %lld frames:",
+                  seeds, duration_s, stress ? " (stress: wobble, noise, light)" : "",
+                  static_cast<long long>(tracked_frames));
+    printTable(title, ids, optimal_total);
+    printTable("Thesis method (weight (3.2), greedy loop, re-identification), same frames:", ids,
+               thesis_total);
+    std::printf(
+        "\ntracking alone: %.0f fps (%lld frames in %.3f s); reading the detections CSV + "
+        "tracking: %.0f fps\n",
+        double(tracked_frames) / track_seconds, static_cast<long long>(tracked_frames),
+        track_seconds, double(tracked_frames) / read_track_seconds);
+    std::printf("last seed's rejections: %s\n", last_summary.brief().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "track_bench: %s\n", e.what());
+    return 1;
+  }
+}
