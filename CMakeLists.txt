@@ -51,3 +51,5 @@ endif()
 if(ILME_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# A game-side example: plays an animation file through the runtime from a handed-in clock.
+add_subdirectory(examples/runtime_player)
