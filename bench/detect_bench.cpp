@@ -72,7 +72,8 @@ double decodeOnlyFps(const fs::path& video, std::int64_t* frames_out) {
   const double cpu = cpuSeconds();
   ilme::media::VideoSource source(video, {.colour = false, .decoder_threads = 2});
   std::int64_t frames = 0;
-  while (source.next()) ++frames;
+  ilme::media::VideoFrame frame;  // reused, as the detection pipeline does
+  while (source.next(frame)) ++frames;
   *frames_out = frames;
   g_cpu_ms_per_frame = 1000.0 * (cpuSeconds() - cpu) / frames;
   return frames / secondsSince(start);

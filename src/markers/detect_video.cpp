@@ -55,6 +55,7 @@ struct Pipeline {
   std::condition_variable space_ready;   // decoder: room for another frame
   std::condition_variable result_ready;  // delivery: the next result, or the end
   std::deque<std::pair<std::int64_t, media::VideoFrame>> work;
+  std::vector<media::VideoFrame> spare;  // detected frames whose buffers the decoder reuses
   std::map<std::int64_t, FrameCandidates> results;
   std::int64_t decoded = 0;    // frames handed to workers
   std::int64_t delivered = 0;  // frames given to the callback
@@ -114,22 +115,27 @@ DetectVideoSummary detectVideo(const fs::path& video, const DetectVideoOptions& 
   guard.threads.emplace_back([&] {
     try {
       for (;;) {
+        media::VideoFrame frame;
         {
           std::unique_lock lock(pipeline.mutex);
           pipeline.space_ready.wait(lock, [&] {
             return pipeline.stop || pipeline.decoded - pipeline.delivered < in_flight;
           });
           if (pipeline.stop) return;
+          if (!pipeline.spare.empty()) {
+            frame = std::move(pipeline.spare.back());
+            pipeline.spare.pop_back();
+          }
         }
-        std::optional<media::VideoFrame> frame = source.next();
+        const bool got = source.next(frame);
         std::lock_guard lock(pipeline.mutex);
-        if (!frame) {
+        if (!got) {
           pipeline.decode_done = true;
           pipeline.work_ready.notify_all();
           pipeline.result_ready.notify_all();
           return;
         }
-        pipeline.work.emplace_back(pipeline.decoded++, std::move(*frame));
+        pipeline.work.emplace_back(pipeline.decoded++, std::move(frame));
         pipeline.work_ready.notify_one();
       }
     } catch (...) {
@@ -155,10 +161,10 @@ DetectVideoSummary detectVideo(const fs::path& video, const DetectVideoOptions& 
           result.frame = item.second.index;
           result.time_ms = item.second.time_ms;
           result.candidates = detector.detect(item.second);
-          item.second = {};  // free the image before waiting again
           std::lock_guard lock(pipeline.mutex);
+          pipeline.spare.push_back(std::move(item.second));  // its buffers serve a later frame
           pipeline.results.emplace(item.first, std::move(result));
-          pipeline.result_ready.notify_all();
+          pipeline.result_ready.notify_one();  // only the delivering thread waits here
         }
       } catch (...) {
         pipeline.fail(std::current_exception());

@@ -276,6 +276,12 @@ struct VideoSource::Impl {
 
   VideoFrame convert(AVFrame* f, std::int64_t pts) {
     VideoFrame out;
+    convertInto(f, pts, out);
+    return out;
+  }
+
+  // Fills `out`, reusing its buffers' memory (the detection pipeline recycles frames).
+  void convertInto(AVFrame* f, std::int64_t pts, VideoFrame& out) {
     while (!pending_pts.empty() && pending_pts.top() < pts) {
       pending_pts.pop();
       ++next_index;  // a frame shown before this one that the decoder dropped
@@ -314,7 +320,9 @@ struct VideoSource::Impl {
     }
     if (rotation != 0) rotateImage(scratch.data(), w, h, 1, rotation, out.luma);
 
-    if (options.colour) {
+    if (!options.colour) {
+      out.bgr.clear();
+    } else {
       std::vector<std::uint8_t>& bgr_target = rotation == 0 ? out.bgr : scratch;
       bgr_target.resize(static_cast<std::size_t>(w) * h * 3);
       sws_bgr = sws_getCachedContext(sws_bgr, w, h, format_id, w, h, AV_PIX_FMT_BGR24, SWS_BILINEAR,
@@ -325,7 +333,6 @@ struct VideoSource::Impl {
       if (rotation != 0) rotateImage(scratch.data(), w, h, 3, rotation, out.bgr);
     }
     av_frame_unref(f);
-    return out;
   }
 
   void buildTable() {
@@ -463,11 +470,17 @@ const VideoInfo& VideoSource::info() const { return impl_->info; }
 const DecodeSummary& VideoSource::summary() const { return impl_->summary; }
 
 std::optional<VideoFrame> VideoSource::next() {
-  Impl& s = *impl_;
-  if (!s.receive(s.frame.get())) return std::nullopt;
-  VideoFrame out = s.convert(s.frame.get(), s.framePts(s.frame.get()));
-  if (s.table_built) s.last_frame = out;
+  VideoFrame out;
+  if (!next(out)) return std::nullopt;
   return out;
+}
+
+bool VideoSource::next(VideoFrame& frame) {
+  Impl& s = *impl_;
+  if (!s.receive(s.frame.get())) return false;
+  s.convertInto(s.frame.get(), s.framePts(s.frame.get()), frame);
+  if (s.table_built) s.last_frame = frame;
+  return true;
 }
 
 const std::vector<std::int64_t>& VideoSource::frameTimesMs() {

@@ -79,6 +79,8 @@ class VideoSource {
   // The next frame in display order, or nullopt at the end of the stream (or where a truncated
   // file stops; see summary().truncated).
   std::optional<VideoFrame> next();
+  // The same into `frame`, reusing its buffers (no allocation per frame); false at the end.
+  bool next(VideoFrame& frame);
 
   // Accurate seek: the frame shown at time_ms (the last frame whose time is <= time_ms; the first
   // frame for earlier times). Throws InputError when time_ms is beyond the end of the video (after
