@@ -84,7 +84,7 @@ TEST_CASE("thesis tilt matches hand-computed pitch (2.7) and roll (2.4)") {
   CHECK(thesisTilt(glm::dvec3(0.5, -9.8, 0)).pitch_rad / kDeg == Approx(-89.9075770).margin(1e-5));
 }
 
-TEST_CASE("thesis tilt carries pitch into (-180, 180] by the signs of Gy and Gz") {
+TEST_CASE("thesis tilt carries pitch past 90 degrees up to 180 by the signs of Gy and Gz") {
   CHECK(thesisTilt(glm::dvec3(0, 1, -1)).pitch_rad / kDeg == Approx(135.0).margin(1e-9));
   CHECK(thesisTilt(glm::dvec3(0, -1, -1)).pitch_rad / kDeg == Approx(-135.0).margin(1e-9));
   CHECK(thesisTilt(glm::dvec3(0, 0, -9.81)).pitch_rad / kDeg == Approx(180.0).margin(1e-9));
