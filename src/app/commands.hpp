@@ -15,5 +15,6 @@ int runSynth(const QStringList& args);
 int runDemo(const QStringList& args);
 int runExport(const QStringList& args);
 int runRender(const QStringList& args);
+int runProcess(const QStringList& args);
 
 }  // namespace ilme::app

@@ -12,18 +12,19 @@ namespace {
 
 using ilme::app::Command;
 
-// The contract names (docs/commands.md); each run function is a thin wrapper over pipeline/.
+// The contract names (docs/architecture.md, in pipeline order); each run function is a thin wrapper over pipeline/.
 const Command kCommands[] = {
-    {"version", "show the version", ilme::app::runVersion},
+    {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},
+    {"detect", "find marker candidates in every frame of a video", ilme::app::runDetect},
     {"calibrate", "calibrate tracking on the neutral, min and max expressions",
      ilme::app::runCalibrate},
     {"track", "track every marker through a video into a tracks CSV", ilme::app::runTrack},
     {"head", "head rotation from the phone's sensors as a head CSV", ilme::app::runHead},
-    {"detect", "find marker candidates in every frame of a video", ilme::app::runDetect},
-    {"synth", "render a synthetic capture with ground truth", ilme::app::runSynth},
-    {"demo", "run the bundled default capture through the pipeline", ilme::app::runDemo},
+    {"process", "process every take of a project with no user action", ilme::app::runProcess},
     {"export", "write takes as glTF, BVH, CSV or Live Link Face CSV", ilme::app::runExport},
     {"render", "render a take on the head into an MP4 with its audio", ilme::app::runRender},
+    {"demo", "run the bundled default capture through the pipeline", ilme::app::runDemo},
+    {"version", "show the version", ilme::app::runVersion},
 };
 
 void printUsage(std::ostream& out) {

@@ -6,6 +6,7 @@
 
 #include "ilme/animation/animation_file.hpp"
 #include "ilme/markers/calibrate_video.hpp"
+#include "ilme/media/audio_track.hpp"
 #include "ilme/model/assets.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/pipeline/process.hpp"

@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "ilme/filters/one_euro.hpp"
 #include "ilme/pipeline/cut_list.hpp"
 
 namespace ilme::pipeline {
@@ -31,9 +30,12 @@ struct HeadSettings {
 struct MarkerFilterSettings {
   std::string smoothing = "one-euro";  // one-euro | moving-average | none (bench/smoothing_bench)
   int moving_average_window = 2;       // samples each side (thesis: 2)
-  // One Euro settings; defaults are the filter's own (include/ilme/filters/one_euro.hpp).
-  double one_euro_min_cutoff_hz = filters::OneEuroOptions{}.min_cutoff_hz;
-  double one_euro_beta = filters::OneEuroOptions{}.beta;
+  // One Euro settings for marker tracks in pixels. Measured end to end (tests/pipeline/
+  // process_e2e_test.cpp, synthetic speech at 640x360): the filter's generic defaults (0.5 Hz,
+  // 0.1) keep the slowest-moving channel (upper lip, vertical) at 0.93 correlation with the truth,
+  // the thesis's moving average (2) at 0.94; 3 Hz and 0.5 keep every channel above 0.99.
+  double one_euro_min_cutoff_hz = 3.0;  // Hz; lower = less jitter at rest, more speech lost
+  double one_euro_beta = 0.5;           // per px/s; higher = less lag in fast motion
 };
 
 struct Project {
