@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <opencv2/core.hpp>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/model/csv.hpp"
 #include "ilme/model/rotation.hpp"
+#include "ilme/sensors/head_csv.hpp"
 #include "ilme/sensors/readers.hpp"
 #include "ilme/synth/speech_audio.hpp"
 #include "random.hpp"
@@ -222,16 +224,35 @@ CaptureSummary generateCapture(const CaptureOptions& options, const std::filesys
   Clip tracks(tracksLayout(layout.ids()));
   tracks.reserve(times.size());
   CaptureSummary summary;
+  // Rendering runs one frame ahead on a second thread while the encoder works on the current
+  // one (each frame depends only on its time and index, so the output does not change).
+  struct Rendered {
+    cv::Mat coded;
+    std::vector<MarkerTruth> truth;
+  };
   cv::Mat shown(shown_h, shown_w, CV_8UC1);
-  cv::Mat coded;
-  std::vector<MarkerTruth> truth;
+  auto renderFrame = [&](std::size_t f) {
+    Rendered out;
+    renderer.render(static_cast<double>(times[f]) / 1000.0, static_cast<std::int64_t>(f),
+                    shown.ptr<std::uint8_t>(), out.truth);
+    toCoded(shown, out.coded);
+    if (out.coded.data == shown.data || !out.coded.isContinuous()) out.coded = out.coded.clone();
+    return out;
+  };
+  std::future<Rendered> ahead = std::async(std::launch::async, renderFrame, std::size_t{0});
+  struct JoinOnExit {  // never leave the render thread running past an exception
+    std::future<Rendered>& future;
+    ~JoinOnExit() {
+      if (future.valid()) future.wait();
+    }
+  } join_on_exit{ahead};
   for (std::size_t f = 0; f < times.size(); ++f) {
+    Rendered current = ahead.get();
     progress.checkCancelled();
+    if (f + 1 < times.size()) ahead = std::async(std::launch::async, renderFrame, f + 1);
     const std::int64_t t_ms = times[f];
-    renderer.render(static_cast<double>(t_ms) / 1000.0, static_cast<std::int64_t>(f),
-                    shown.ptr<std::uint8_t>(), truth);
-    toCoded(shown, coded);
-    if (!coded.isContinuous()) coded = coded.clone();
+    const cv::Mat& coded = current.coded;
+    const std::vector<MarkerTruth>& truth = current.truth;
 
     media::ImageView view;
     view.format = media::PixelFormat::yuv420p;
@@ -296,8 +317,9 @@ CaptureSummary generateCapture(const CaptureOptions& options, const std::filesys
     recording.samples = log.samples;
     recording.format = "generic-csv";
     writeGenericCsv(recording, folder / "sensors.csv");
-    writeWideCsv(log.head_truth, folder / "truth" / "head.csv");
-    writeWideCsv(headAtFrames(log.head_truth, times), folder / "truth" / "head_frames.csv");
+    sensors::writeHeadCsv(log.head_truth, folder / "truth" / "head.csv");
+    sensors::writeHeadCsv(headAtFrames(log.head_truth, times),
+                           folder / "truth" / "head_frames.csv");
   }
 
   // capture.json: what a test or the demo needs to know about this capture.

@@ -330,7 +330,13 @@ struct FaceRenderer::Impl {
     }
     for (int j = 0; j < H / 2; ++j) {
       for (int i = 0; i < W / 2; ++i) {
-        const double alpha = skin[static_cast<std::size_t>(2 * j) * W + 2 * i];
+        // The tint is static: cover where the chin can drop to when the jaw opens.
+        double alpha = skin[static_cast<std::size_t>(2 * j) * W + 2 * i];
+        if ((2 * j + 0.5 - cy) / s > 0.62) {
+          const int up = std::max(0, 2 * j - static_cast<int>(kJawTravel * s));
+          alpha =
+              std::max(alpha, static_cast<double>(skin[static_cast<std::size_t>(up) * W + 2 * i]));
+        }
         chroma_u[static_cast<std::size_t>(j) * (W / 2) + i] =
             static_cast<std::uint8_t>(std::lround(128.0 - 7.0 * alpha));
         chroma_v[static_cast<std::size_t>(j) * (W / 2) + i] =

@@ -90,11 +90,11 @@ CaptureScript::CaptureScript(std::uint64_t seed, double duration_s) : duration_s
         target = pose(0.0, -segments.uniform(0.3, 0.7), -segments.uniform(0.6, 1.0), 0.0);
       } else if (kind < 0.82) {
         target = pose(segments.uniform(0.7, 1.0), 0.0, segments.uniform(0.0, 0.5), 0.0);
-      } else if (kind < 0.90) {
+      } else if (kind < 0.86) {
         target = pose(0.0, 0.0, 0.0, segments.uniform(0.6, 1.0));
       } else {  // rest, maybe with the lower lip tucked in
         hold = segments.uniform(0.8, 1.6);
-        if (segments.chance(0.7)) {
+        if (segments.chance(0.8)) {
           const double start = t + segments.uniform(0.2, hold - 0.45);
           hidden_.push_back({start, start + segments.uniform(0.12, 0.30)});
         }

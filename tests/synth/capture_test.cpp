@@ -2,6 +2,8 @@
 // program) shows it: marker centres, hidden markers, frame times, rotation, taps, determinism.
 #include "ilme/synth/capture.hpp"
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
@@ -443,4 +445,23 @@ TEST_CASE("a cancelled capture leaves no video behind") {
     if (entry.is_regular_file()) ++files;
   }
   CHECK(files == 0);
+}
+
+TEST_CASE("ilme synth writes a capture and refuses bad options with exit code 2") {
+  TempDir dir;
+  const std::string ilme = std::string("'") + ILME_BINARY + "'";
+  CHECK(std::system((ilme + " synth --duration 1 >/dev/null 2>&1").c_str()) != 0);
+  const int usage = std::system(
+      (ilme + " synth -o " + quoted(dir / "x") + " --rotation 45 >/dev/null 2>&1").c_str());
+  CHECK(WEXITSTATUS(usage) == 2);
+  const int ok = std::system((ilme + " synth -o " + quoted(dir / "ok") +
+                              " --duration 0.6 --size 320x180 --seed 4 --vfr --no-audio "
+                              ">/dev/null 2>&1")
+                                 .c_str());
+  CHECK(WEXITSTATUS(ok) == 0);
+  CHECK(fs::is_regular_file(dir / "ok" / "capture.mp4"));
+  CHECK(fs::is_regular_file(dir / "ok" / "truth" / "markers.csv"));
+  const std::string json = ilme::test::readText(dir / "ok" / "truth" / "capture.json");
+  CHECK(json.find("\"seed\": 4") != std::string::npos);
+  CHECK(json.find("\"vfr\": true") != std::string::npos);
 }

@@ -37,7 +37,8 @@ struct CaptureOptions {
   bool vfr = false;          // variable frame rate: intervals jitter +-20 %, now and then a
                              //   frame is dropped (phones in low light)
   int rotation_deg = 0;      // display-rotation tag, clockwise: 0, 90 (portrait phone), 180, 270
-  int crf = 18;              // x264 quality (lower = better); 18..23 look like a phone
+  int crf = 20;              // x264 quality: lower = crisper, bigger, slower; 18..23 (at 20
+                             //   part of the sensor noise survives the encoder)
   std::string preset = "veryfast";            // x264 preset; ultrafast is faster, bigger, blockier
   int b_frames = 0;                           // x264 B-frames 0..4 (some phones use them)
   bool audio = true;                          // speech + taps in an AAC track
