@@ -1,29 +1,31 @@
-// `ilme demo [-o DIR]`: the bundled default capture through as much of the pipeline as exists.
+// `ilme demo [-o DIR]`: the whole pipeline on the bundled default capture.
 #include "cli.hpp"
 #include "commands.hpp"
-#include "ilme/synth/demo.hpp"
+#include "ilme/pipeline/demo.hpp"
 
 namespace ilme::app {
 
 int runDemo(const QStringList& args) {
   QCommandLineParser parser;
   setupParser(parser,
-              "Run the bundled default capture (a synthetic one: 20 s of 1280x720 at 30 fps with\n"
-              "sound and a sensor log) through the pipeline and say where the results are.");
+              "Run the whole pipeline on the bundled default capture (a synthetic one: 20 s of\n"
+              "1280x720 at 30 fps with speech, taps and a sensor log): calibrate, track, head,\n"
+              "process two takes, export glTF, BVH and Live Link CSV, and score the result\n"
+              "against the capture's truth.");
   parser.addOptions({
       {{"o", "output"}, "Folder to write (created if needed).", "DIR", "ilme-demo"},
   });
   if (auto done = parseArguments(parser, args)) return *done;
   return runGuarded("demo", [&]() {
     requirePositional(parser, 0, "no positional arguments");
-    synth::DemoOptions options;
+    pipeline::FullDemoOptions options;
     options.folder = optionPath(parser, "output");
     ProgressLine line("demo");
-    const synth::DemoSummary summary = synth::runDemo(options, line.progress());
+    const pipeline::FullDemoSummary summary = pipeline::runFullDemo(options, line.progress());
     line.finish();
     for (const std::string& text : summary.lines) say(text);
     say("results in " + summary.folder.string() + ":");
-    for (const auto& file : summary.results) say("  " + (summary.folder / file).string());
+    for (const auto& file : summary.results) say("  " + file.string());
     return kExitOk;
   });
 }
