@@ -159,7 +159,9 @@ SyncResult matchTaps(const std::vector<double>& accel_ms, const std::vector<doub
     }
   }
   best.matched = best_count;
-  const int seen = std::max(best.accel_taps, best.audio_taps);
+  // Confidence counts the accelerometer's taps: speech adds sound onsets that no tap made, but
+  // only a tap makes an accelerometer spike, so every spike should find its sound.
+  const int seen = best.accel_taps;
   double confidence = seen > 0 ? double(best_count) / seen : 0.0;
   if (runner_up >= best_count) confidence *= 0.5;
   best.confidence = confidence;

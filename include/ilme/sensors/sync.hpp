@@ -34,7 +34,7 @@ struct SyncOptions {
 struct SyncResult {
   double offset_ms = 0.0;    // the offset to use
   bool estimated = false;    // true: from the gesture; false: the fallback
-  double confidence = 0.0;   // 0..1: matched taps / taps seen, halved when ambiguous
+  double confidence = 0.0;   // 0..1: accelerometer taps matched / found, halved when ambiguous
   int accel_taps = 0;        // spikes found in the accelerometer
   int audio_taps = 0;        // sharp sounds found in the audio
   int matched = 0;           // of them lined up by offset_ms
