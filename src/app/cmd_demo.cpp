@@ -18,10 +18,10 @@ int runDemo(const QStringList& args) {
   if (auto done = parseArguments(parser, args)) return *done;
   return runGuarded("demo", [&]() {
     requirePositional(parser, 0, "no positional arguments");
-    pipeline::FullDemoOptions options;
+    pipeline::DemoOptions options;
     options.folder = optionPath(parser, "output");
     ProgressLine line("demo");
-    const pipeline::FullDemoSummary summary = pipeline::runFullDemo(options, line.progress());
+    const pipeline::DemoSummary summary = pipeline::runDemo(options, line.progress());
     line.finish();
     for (const std::string& text : summary.lines) say(text);
     say("results in " + summary.folder.string() + ":");

@@ -72,14 +72,24 @@ double scoreHead(const Clip& head, const Clip& truth) {
 
 }  // namespace
 
-Status FullDemoOptions::validate() const {
+synth::CaptureOptions DemoOptions::defaultCapture() {
+  synth::CaptureOptions capture;
+  capture.seed = 2013;
+  capture.duration_s = 20.0;
+  capture.width = 1280;
+  capture.height = 720;
+  capture.fps = 30.0;
+  return capture;
+}
+
+Status DemoOptions::validate() const {
   if (folder.empty()) return Status::invalid("folder is empty; give the demo a folder to write to");
   return capture.validate();
 }
 
-FullDemoSummary runFullDemo(const FullDemoOptions& options, const Progress& progress) {
+DemoSummary runDemo(const DemoOptions& options, const Progress& progress) {
   throwIfInvalid(options.validate(), "demo");
-  FullDemoSummary summary;
+  DemoSummary summary;
   summary.folder = options.folder;
   ensureDirectory(options.folder);
 

@@ -1,7 +1,7 @@
 // `ilme demo`: the whole pipeline on the bundled default capture, scored against its truth.
 //
-// 1. renders the default synthetic capture (synth::DemoOptions::demoCaptureOptions(): a fixed
-//    seed, 720p30, speech, taps, sensor log) into DIR/capture;
+// 1. renders the default synthetic capture (DemoOptions::defaultCapture(): seed
+//    2013, 20 s of 1280x720 at 30 fps, speech, taps, sensor log) into DIR/capture;
 // 2. calibrates from the capture's neutral / min / max times -> DIR/calibration.json;
 // 3. writes a project with two takes cut from the footage -> DIR/demo.json, DIR/cuts.csv;
 // 4. processes it (tracking, head, normalization, rig, takes, audio) -> DIR/out/;
@@ -14,17 +14,20 @@
 #include <vector>
 
 #include "ilme/model/progress.hpp"
-#include "ilme/synth/demo.hpp"
+#include "ilme/synth/capture.hpp"
 
 namespace ilme::pipeline {
 
-struct FullDemoOptions {
+struct DemoOptions {
   std::filesystem::path folder = "ilme-demo";  // everything the demo writes goes here
-  synth::CaptureOptions capture = synth::DemoOptions::demoCaptureOptions();
+  synth::CaptureOptions capture = defaultCapture();
+
+  // The bundled default performance: seed 2013 (the thesis's year), 20 s of 1280x720 at 30 fps.
+  static synth::CaptureOptions defaultCapture();
   Status validate() const;
 };
 
-struct FullDemoSummary {
+struct DemoSummary {
   std::filesystem::path folder;
   std::vector<std::string> lines;               // one per step, for the command to print
   std::vector<std::filesystem::path> results;   // files a user wants to open
@@ -33,6 +36,6 @@ struct FullDemoSummary {
   double head_rms_deg = 0.0;                    // head angles vs truth (all three axes)
 };
 
-FullDemoSummary runFullDemo(const FullDemoOptions& options, const Progress& progress = {});
+DemoSummary runDemo(const DemoOptions& options, const Progress& progress = {});
 
 }  // namespace ilme::pipeline
