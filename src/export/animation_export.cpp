@@ -1,11 +1,7 @@
 #include "ilme/export/animation_export.hpp"
 
 #include "ilme/character/default_head.hpp"
-
-#if __has_include("ilme/runtime/animation.hpp")
 #include "ilme/runtime/animation.hpp"
-#define ILME_HAS_RUNTIME 1
-#endif
 
 namespace ilme::exporter {
 
@@ -13,8 +9,6 @@ std::string ExportSummary::brief() const {
   return std::to_string(takes) + (takes == 1 ? " take, " : " takes, ") + std::to_string(samples) +
          " samples; " + detail;
 }
-
-#ifdef ILME_HAS_RUNTIME
 
 namespace {
 
@@ -95,14 +89,5 @@ ExportSummary exportAnimation(const ExportRequest& request) {
   }
   return summary;
 }
-
-#else
-
-ExportSummary exportAnimation(const ExportRequest& request) {
-  throw InputError(request.animation.string() +
-                   ": this build has no animation runtime (include/ilme/runtime) to read it");
-}
-
-#endif
 
 }  // namespace ilme::exporter

@@ -4,11 +4,7 @@
 
 #include "ilme/media/audio_track.hpp"
 #include "ilme/media/video_writer.hpp"
-
-#if __has_include("ilme/runtime/animation.hpp")
 #include "ilme/runtime/animation.hpp"
-#define ILME_HAS_RUNTIME 1
-#endif
 
 namespace ilme::preview {
 
@@ -29,8 +25,6 @@ std::string TakeRenderSummary::brief() const {
          (audio_samples > 0 ? ", " + std::to_string(audio_samples) + " audio samples"
                             : ", no audio");
 }
-
-#ifdef ILME_HAS_RUNTIME
 
 TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
                              const std::string& take_name, const std::filesystem::path& output,
@@ -154,16 +148,5 @@ TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
   summary.audio_samples = static_cast<std::int64_t>(audio_written);
   return summary;
 }
-
-#else
-
-TakeRenderSummary renderTake(const std::filesystem::path& animation, const std::string&,
-                             const std::filesystem::path&, const TakeRenderOptions&,
-                             const Progress&) {
-  throw InputError(animation.string() +
-                   ": this build has no animation runtime (include/ilme/runtime) to read it");
-}
-
-#endif
 
 }  // namespace ilme::preview

@@ -1,8 +1,5 @@
 // `ilme export` end to end on animation files written by the runtime.
 #include <catch2/catch.hpp>
-
-#if __has_include("ilme/runtime/animation.hpp")
-
 #include <cstring>
 
 #include "export_support.hpp"
@@ -88,5 +85,3 @@ TEST_CASE("ilme export refuses bad animation files and unknown takes with exit 1
   CHECK(run_export("a.ilmeanim", "--format avi") == 2);
   CHECK_FALSE(std::filesystem::exists(dir / "out.glb"));
 }
-
-#endif

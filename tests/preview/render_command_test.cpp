@@ -1,8 +1,5 @@
 // `ilme render` end to end: an animation whose jaw stays shut, then opens.
 #include <catch2/catch.hpp>
-
-#if __has_include("ilme/runtime/animation.hpp")
-
 #include <cstdlib>
 
 #include "ilme/character/b3d.hpp"
@@ -109,5 +106,3 @@ TEST_CASE(
   CHECK(out.find("'shut'") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "p.mp4"));
 }
-
-#endif
