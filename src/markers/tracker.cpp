@@ -331,6 +331,27 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
     for (std::size_t k = 0; k < m; ++k) cost_[i * cols + n + k] = options_.lost_cost;
   }
 
+  // A lost marker never takes a region that a tracked marker's prediction explains (within two
+  // move sigmas): recovering it must not cost a tracked marker its identity.
+  if (n > 0) {
+    std::vector<double> claimed(n, std::numeric_limits<double>::infinity());
+    for (std::size_t i = 0; i < m; ++i) {
+      const MarkerState& s = state_[i];
+      if (!s.found) continue;
+      const Point2d pred = s.position + options_.velocity_gain * s.velocity;
+      for (std::size_t j = 0; j < n; ++j) {
+        const Point2d p{frame.candidates[j].x, frame.candidates[j].y};
+        claimed[j] = std::min(claimed[j], distSq(p, pred) / sm2);
+      }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      if (state_[i].found) continue;
+      for (std::size_t j = 0; j < n; ++j) {
+        double& c = cost_[i * cols + j];
+        if (c < kInfeasible && claimed[j] < 4.0) c += options_.lost_cost;
+      }
+    }
+  }
   const std::vector<std::size_t> col = minCostAssignment(cost_, m, cols);
   std::vector<std::int32_t> choice(m, -1);
   for (std::size_t i = 0; i < m; ++i) {
