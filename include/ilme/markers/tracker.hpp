@@ -25,7 +25,8 @@
 //       built from the prediction distance, the calibration distance of (3.2) and the log area
 //       ratio, where each marker may also be "lost" at a fixed cost;
 //    4. recovery: a lost marker's search radius grows with the frames it has been lost, bounded by
-//       its calibration envelope, so it is found again when it reappears.
+//       its calibration envelope, so it is found again when it reappears; it never takes a
+//       candidate that a tracked marker's prediction explains (within two move sigmas).
 //    A final swap check re-identifies the result: two found markers whose candidates fit each
 //    other's calibration envelopes far better are swapped (counted as swaps resolved).
 // A lost marker keeps its previous position and is flagged `lost`; gap filling (gap_fill.hpp) is
