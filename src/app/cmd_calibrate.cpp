@@ -6,6 +6,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "detector_options.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 
 namespace ilme::app {
@@ -52,19 +53,7 @@ int runCalibrate(const QStringList& args) {
                     "whether the image shows the actor mirrored (a front camera's preview): "
                     "no (default), yes, or auto (asymmetric layouts only)",
                     "MODE", "no"});
-  parser.addOption({"block-size",
-                    "adaptive threshold window, odd pixels (default 41; at least twice the "
-                    "largest marker)",
-                    "PX", "41"});
-  parser.addOption({"offset",
-                    "adaptive threshold: how far above the local mean a marker is, luma 0-255 "
-                    "(default 30; lower finds dimmer markers)",
-                    "LUMA", "30"});
-  parser.addOption({"threshold", "'adaptive' (default) or 'global:N' for one fixed luma threshold",
-                    "MODE", "adaptive"});
-  parser.addOption({"min-area", "smallest region kept, pixels² at 720p (default 25)", "PX2", "25"});
-  parser.addOption(
-      {"max-area", "largest region kept, pixels² at 720p (default 0 = no limit)", "PX2", "0"});
+  addDetectorOptions(parser);
   if (auto done = parseArguments(parser, args)) return *done;
 
   return runGuarded("calibrate", [&] {
@@ -88,21 +77,7 @@ int runCalibrate(const QStringList& args) {
     } else {
       throw UsageError{"--mirror '" + mirror + "' must be no, yes or auto"};
     }
-    options.detector.block_size_px = static_cast<int>(optionInt(parser, "block-size"));
-    options.detector.offset = optionDouble(parser, "offset");
-    options.detector.min_area_px2 = optionDouble(parser, "min-area");
-    options.detector.max_area_px2 = optionDouble(parser, "max-area");
-    const std::string mode = optionString(parser, "threshold");
-    if (mode.rfind("global:", 0) == 0) {
-      bool ok = false;
-      const int value = QString::fromStdString(mode.substr(7)).toInt(&ok);
-      if (!ok) throw UsageError{"--threshold '" + mode + "': N in global:N must be a whole number"};
-      options.detector.threshold = markers::ThresholdMode::kGlobal;
-      options.detector.global_threshold = value;
-    } else if (mode != "adaptive") {
-      throw UsageError{"--threshold '" + mode + "' must be 'adaptive' or 'global:N'"};
-    }
-    if (Status status = options.detector.validate(); !status) throw UsageError{status.message()};
+    options.detector = detectorOptions(parser);
 
     const std::filesystem::path video = positional.at(0).toStdString();
     const std::filesystem::path output = optionPath(parser, "output");
