@@ -3,7 +3,10 @@
 #include <QFile>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -16,11 +19,14 @@ using namespace ilme;
 
 namespace {
 
+// Runs the ilme binary; its output goes to a file of this process's own, since CTest runs test
+// cases side by side.
 int run(const std::string& command, std::string* output = nullptr) {
-  const std::string line =
-      std::string(ILME_BINARY) + " " + command + " > /tmp/ilme-track-it.out 2>&1";
+  const std::string log = "/tmp/ilme-track-it-" + std::to_string(::getpid()) + ".out";
+  const std::string line = std::string(ILME_BINARY) + " " + command + " > " + log + " 2>&1";
   const int status = std::system(line.c_str());
-  if (output) *output = test::readText("/tmp/ilme-track-it.out");
+  if (output) *output = test::readText(log);
+  std::remove(log.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
