@@ -1,7 +1,10 @@
 // Small helpers shared by the test suites: temporary folders, reading and writing text files,
-// and where the shared real recordings and assets are.
+// running a command, and where the shared real recordings and assets are.
 #pragma once
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -42,6 +45,25 @@ inline std::string readText(const std::filesystem::path& path) {
 inline void writeText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+struct CommandRun {
+  int exit_code = -1;  // -1 when the command could not start or was killed by a signal
+  std::string output;  // standard output and standard error together
+};
+
+// Runs one shell command and captures what it prints. A pipe of this process's own, so test
+// cases that CTest runs side by side never read each other's output.
+inline CommandRun runCommand(const std::string& command) {
+  CommandRun run;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  std::size_t read = 0;
+  while ((read = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) run.output.append(buffer, read);
+  const int status = ::pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
 }
 
 // ../shared/data beside the project (real recordings; read only).

@@ -37,11 +37,10 @@ inline exporter::TakeTracks syntheticTake(const std::string& name, int samples =
 }
 
 // Runs a shell command, capturing stdout and stderr into `output`; returns the exit status.
-inline int run(const std::string& command, std::string& output, const TempDir& dir) {
-  const std::filesystem::path log = dir / "command.log";
-  const int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
-  output = readText(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+inline int run(const std::string& command, std::string& output, const TempDir&) {
+  const CommandRun result = runCommand(command);
+  output = result.output;
+  return result.exit_code;
 }
 
 // The Khronos glTF-Validator's verdict on a .glb: 0 = no errors and no warnings.

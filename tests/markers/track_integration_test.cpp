@@ -3,10 +3,7 @@
 #include <QFile>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
-#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <string>
@@ -19,15 +16,10 @@ using namespace ilme;
 
 namespace {
 
-// Runs the ilme binary; its output goes to a file of this process's own, since CTest runs test
-// cases side by side.
 int run(const std::string& command, std::string* output = nullptr) {
-  const std::string log = "/tmp/ilme-track-it-" + std::to_string(::getpid()) + ".out";
-  const std::string line = std::string(ILME_BINARY) + " " + command + " > " + log + " 2>&1";
-  const int status = std::system(line.c_str());
-  if (output) *output = test::readText(log);
-  std::remove(log.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test::CommandRun result = test::runCommand(std::string(ILME_BINARY) + " " + command);
+  if (output) *output = result.output;
+  return result.exit_code;
 }
 
 std::string calibrationTimes(const std::filesystem::path& capture_json) {

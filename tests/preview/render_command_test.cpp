@@ -31,10 +31,10 @@ runtime::Animation jawTake() {
   return a;
 }
 
-int run(const std::string& command, const test::TempDir& dir, std::string& out) {
-  const int status = std::system((command + " > '" + (dir / "log").string() + "' 2>&1").c_str());
-  out = test::readText(dir / "log");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+int run(const std::string& command, const test::TempDir&, std::string& out) {
+  const test::CommandRun result = test::runCommand(command);
+  out = result.output;
+  return result.exit_code;
 }
 
 double meanDifference(const std::string& video, int frame_a, int frame_b, int cx, int cy, int r,
