@@ -14,13 +14,10 @@ endif()
 option(ILME_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(ILME_BUILD_BENCH "Build the benchmark commands in bench/" ON)
 
+# The full real recordings in ../shared/data are read by bench/ only (the tests use the excerpts
+# in tests/data); a benchmark says so when they are absent.
 set(ILME_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Real recordings used by tests and benchmarks (read-only, never copied into the tree)")
-if(NOT EXISTS "${ILME_SHARED_DATA_DIR}/imu")
-  message(WARNING "No real recordings at ${ILME_SHARED_DATA_DIR}: the tests that read them "
-                  "(phyphox, GoPro, BROAD) will fail. Put the shared/ folder beside the checkout "
-                  "or configure with -DILME_SHARED_DATA_DIR=PATH/shared/data.")
-endif()
+    "Real recordings read by the benchmarks in bench/ (read-only, never copied into the tree)")
 
 find_package(Threads REQUIRED)
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Multimedia Charts Test)

@@ -1,7 +1,7 @@
 // Head accuracy (bench/README.md "Head accuracy"): RMS error per axis of tilt, imu6 and imu9 on
 // synthetic sensor logs with truth over several seeds and motions, the 10-minute rest yaw drift,
 // the tap-sync error, and the orientation RMSE on the real BROAD recordings scored as
-// ../shared/data/imu/README.md says. Run from the repository root: build-*/bench/head_bench
+// ../shared/data/imu/README.md says (ILME_SHARED_DATA_DIR at configure time): build/bench/head_bench
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,7 +18,7 @@
 #include "ilme/synth/sensor_log.hpp"
 
 #ifndef ILME_BENCH_DATA
-#define ILME_BENCH_DATA "../shared/data"  // run from the repository root
+#define ILME_BENCH_DATA "../shared/data"  // CMake passes ILME_SHARED_DATA_DIR
 #endif
 
 using namespace ilme;

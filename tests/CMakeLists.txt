@@ -17,7 +17,7 @@ function(ilme_test layer)
   add_dependencies(test_${layer} ilme)
   target_include_directories(test_${layer} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(test_${layer} PRIVATE
-    ILME_SHARED_DATA_DIR="${ILME_SHARED_DATA_DIR}"
+    ILME_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     ILME_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
     ILME_BINARY="$<TARGET_FILE:ilme>")
   ilme_warnings(test_${layer})

@@ -66,8 +66,9 @@ inline CommandRun runCommand(const std::string& command) {
   return run;
 }
 
-// ../shared/data beside the project (real recordings; read only).
-inline std::filesystem::path sharedData() { return ILME_SHARED_DATA_DIR; }
+// tests/data: excerpts of real recordings, kept in the project so the suite passes on a user's
+// fresh clone (sources and licences in tests/data/README.md).
+inline std::filesystem::path testData() { return ILME_TEST_DATA_DIR; }
 inline std::filesystem::path assets() { return ILME_ASSETS_DIR; }
 
 }  // namespace ilme::test

@@ -214,7 +214,7 @@ TEST_CASE("ilme head writes a head CSV and exits 1 naming the file and line on b
   const std::string bin = ILME_BINARY;
   const auto out = (dir / "head.csv").string();
   const std::string broad =
-      (ilme::test::sharedData() / "imu" / "broad_02_slow_rotation.csv").string();
+      (ilme::test::testData() / "imu" / "broad_02_slow_rotation_30-50s.csv").string();
   int rc = std::system(
       (bin + " head '" + broad + "' -o '" + out + "' > '" + (dir / "log.txt").string() + "' 2>&1")
           .c_str());

@@ -1,4 +1,4 @@
-// Readers on small files in their real layouts, on the real recordings in ../shared/data, and on
+// Readers on small files in their real layouts, on excerpts of real recordings in tests/data, and on
 // bad input; the thesis tilt formulas on hand-computed values.
 #include "ilme/sensors/readers.hpp"
 
@@ -179,18 +179,18 @@ TEST_CASE("phyphox files are told apart by the units in their headers") {
   CHECK(r.samples[1].gyro_rad_per_s.x == Approx(0.5));
 }
 
-TEST_CASE("the real phyphox export reads as a 105 s walk with all three sensors") {
-  const ImuRecording r = readSensors({ilme::test::sharedData() / "phyphox"});
+TEST_CASE("the real phyphox export reads as a 20 s walk with all three sensors") {
+  const ImuRecording r = readSensors({ilme::test::testData() / "phyphox"});
   CHECK(r.format == "phyphox");
-  CHECK(r.samples.size() > 10000);
+  CHECK(r.samples.size() > 1900);
   CHECK(r.accel_rate_hz == Approx(100).epsilon(0.05));
   CHECK(r.hasMag());
   const double t = (r.samples.back().time_us - r.samples.front().time_us) * 1e-6;
-  CHECK(t == Approx(105).epsilon(0.01));
+  CHECK(t == Approx(20).margin(0.1));
 }
 
 TEST_CASE("the real GoPro HERO7 clip yields accelerometer and gyroscope on the video clock") {
-  const ImuRecording r = readSensors({ilme::test::sharedData() / "gpmf" / "hero7.mp4"});
+  const ImuRecording r = readSensors({ilme::test::testData() / "gpmf" / "hero7-gpmf-small.mp4"});
   CHECK(r.format == "gpmf");
   CHECK(r.clock_is_video);
   CHECK(r.gyro_rate_hz > 150);
@@ -205,11 +205,11 @@ TEST_CASE("the real GoPro HERO7 clip yields accelerometer and gyroscope on the v
 
 TEST_CASE("the real BROAD recording reads through the generic CSV reader") {
   const ImuRecording r =
-      readSensors({ilme::test::sharedData() / "imu" / "broad_02_slow_rotation.csv"});
+      readSensors({ilme::test::testData() / "imu" / "broad_02_slow_rotation_30-50s.csv"});
   CHECK(r.format == "generic-csv");
-  CHECK(r.samples.size() == 53240);
+  CHECK(r.samples.size() == 5714);
   CHECK(r.accel_rate_hz == Approx(285.714).epsilon(0.001));
-  CHECK(r.samples[0].mag_ut.z == Approx(-42.70474));
+  CHECK(r.samples[0].mag_ut.z == Approx(-41.20704));  // the excerpt's first row, 30.002 s
 }
 
 TEST_CASE("a generic CSV without accelerometer columns names the file, line 1 and the columns") {
