@@ -28,7 +28,14 @@ int runHead(const QStringList& args) {
   parser.addOptions({
       {{"o", "output"}, "head CSV to write", "FILE"},
       {"format", "auto (default), generic-csv, sensor-logger, phyphox, gpmf", "FORMAT", "auto"},
-      {"mode", "tilt (thesis), imu6, imu9 (default: imu9 with a magnetometer, else imu6)", "MODE"},
+      {"mode",
+       "tilt (thesis), imu6, imu9, phone (the phone's own attitude, Orientation.csv) (default: "
+       "imu9 with a magnetometer, else imu6; phone when the export has no accelerometer)",
+       "MODE"},
+      {"platform",
+       "Sensor Logger export made on: auto (default: Metadata.csv, else told by the files), "
+       "android or ios",
+       "NAME", "auto"},
       {"video", "the video: sync from tap gestures in its audio", "VIDEO"},
       {"offset-ms",
        "the sensor log started this long before the video, ms (default 0; the thesis phone "
@@ -68,6 +75,7 @@ int runHead(const QStringList& args) {
     sensors::ReadOptions read;
     try {
       read.format = sensors::sensorFormatFromString(optionString(parser, "format"));
+      read.platform = sensors::phonePlatformFromString(optionString(parser, "platform"));
       for (const QString& m : parser.values("map")) read.generic.applyMapping(m.toStdString());
     } catch (const InputError& e) {
       throw UsageError{e.what()};
@@ -122,6 +130,7 @@ int runHead(const QStringList& args) {
     for (const QString& f : files) paths.emplace_back(f.toStdString());
     const sensors::ImuRecording recording = sensors::readSensors(paths, read);
     say(recording.brief());
+    for (const std::string& note : recording.notes) say(note);
     if (parser.isSet("write-sensors")) {
       sensors::writeGenericCsv(recording, optionPath(parser, "write-sensors"));
     }
@@ -148,6 +157,14 @@ int runHead(const QStringList& args) {
     line.finish();
     sensors::writeHeadCsv(result.head, output);
     say(result.summary.brief());
+    for (const sensors::ReferenceAgreement& r : result.summary.references) {
+      if (r.disagrees()) {
+        say("warning: the estimate is " +
+            formatFixed(*(r.inclination_rms_deg ? r.inclination_rms_deg : r.rotation_rms_deg), 1) +
+            " deg RMS from " + r.name +
+            ": check --platform and --format before using this head CSV");
+      }
+    }
     say("wrote " + output.string());
     return kExitOk;
   });

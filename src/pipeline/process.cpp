@@ -77,6 +77,7 @@ std::optional<ProjectHead> estimateProjectHead(const Project& project,
   if (sources.sensors.empty()) return std::nullopt;
   sensors::ReadOptions read;
   read.format = sensors::sensorFormatFromString(sources.sensor_format);
+  read.platform = sensors::phonePlatformFromString(sources.sensor_platform);
   const sensors::ImuRecording recording = sensors::readSensors(sources.sensors, read);
 
   ProjectHead step;

@@ -74,7 +74,8 @@ QString relativeTo(const fs::path& path, const fs::path& folder) {
   return QString::fromStdString((beneath ? rel : path).generic_string());
 }
 
-// `video`, `sensors`, `sensor_format` and `audio` of `o`; `prefix` names the fields in messages.
+// `video`, `sensors`, `sensor_format`, `sensor_platform` and `audio` of `o`; `prefix` names the
+// fields in messages.
 ProjectSources readSources(const Reader& r, const QJsonObject& o, const std::string& prefix) {
   ProjectSources sources;
   sources.video = r.requiredPath(o, "video", prefix + "video");
@@ -87,6 +88,8 @@ ProjectSources readSources(const Reader& r, const QJsonObject& o, const std::str
     sources.sensors.push_back(r.resolve(v.toString()));
   }
   sources.sensor_format = o.value("sensor_format").toString("auto").toStdString();
+  sources.sensor_platform = r.choice(o, "sensor_platform", prefix + "sensor_platform",
+                                     {"auto", "android", "ios"}, "auto");
   sources.audio = r.optionalPath(o, "audio", prefix + "audio");
   return sources;
 }
@@ -121,6 +124,7 @@ QJsonObject sourcesJson(const ProjectSources& sources, const fs::path& folder) {
   for (const auto& s : sources.sensors) sensors.append(relativeTo(s, folder));
   o["sensors"] = sensors;
   o["sensor_format"] = QString::fromStdString(sources.sensor_format);
+  o["sensor_platform"] = QString::fromStdString(sources.sensor_platform);
   if (sources.audio) o["audio"] = relativeTo(*sources.audio, folder);
   return o;
 }
@@ -213,7 +217,8 @@ Project loadProject(const fs::path& path) {
   }
 
   const QJsonObject head = root.value("head").toObject();
-  project.head.mode = r.choice(head, "mode", "head.mode", {"auto", "tilt", "imu6", "imu9"}, "auto");
+  project.head.mode =
+      r.choice(head, "mode", "head.mode", {"auto", "tilt", "imu6", "imu9", "phone"}, "auto");
   project.head.sync = r.choice(head, "sync", "head.sync", {"auto", "offset"}, "auto");
   project.head.offset_ms = std::llround(r.number(head, "offset_ms", "head.offset_ms", 500));
   project.head.mounting = head.value("mounting").toString().toStdString();

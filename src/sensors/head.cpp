@@ -39,6 +39,8 @@ std::string_view toString(HeadMode mode) {
       return "imu6";
     case HeadMode::imu9:
       return "imu9";
+    case HeadMode::phone:
+      return "phone";
   }
   return "tilt";
 }
@@ -47,7 +49,8 @@ HeadMode headModeFromString(std::string_view text) {
   if (text == "tilt") return HeadMode::tilt;
   if (text == "imu6") return HeadMode::imu6;
   if (text == "imu9") return HeadMode::imu9;
-  throw InputError("mode '" + std::string(text) + "' is not one of tilt, imu6, imu9");
+  if (text == "phone") return HeadMode::phone;
+  throw InputError("mode '" + std::string(text) + "' is not one of tilt, imu6, imu9, phone");
 }
 
 ChannelLayout headLayout() {
@@ -88,7 +91,17 @@ std::string HeadSummary::brief() const {
                     std::to_string(frames) + " head frames, offset " + formatFixed(offset_ms, 1) +
                     " ms";
   if (frame == HeadFrame::head) out += ", " + std::to_string(clamped) + " clamped to neck limits";
-  if (mode != HeadMode::tilt) out += "; " + fusion.brief();
+  if (mode == HeadMode::imu6 || mode == HeadMode::imu9) out += "; " + fusion.brief();
+  const std::string refs = referencesBrief();
+  if (!refs.empty()) out += "; " + refs;
+  return out;
+}
+
+std::string HeadSummary::referencesBrief() const {
+  std::string out;
+  for (const ReferenceAgreement& r : references) {
+    out += (out.empty() ? "vs " : "; vs ") + r.brief();
+  }
   return out;
 }
 
@@ -97,14 +110,24 @@ HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& option
   throwIfInvalid(options.validate(), "head options");
   const std::vector<ImuSample>& all = recording.samples;
   const std::string& src = recording.source;
-  if (!recording.hasAccel()) {
-    throw InputError(src + ": no accelerometer samples; every head mode needs an accelerometer");
-  }
+  const DeviceReference* attitude = recording.reference(DeviceReference::Kind::attitude);
   HeadMode mode = options.mode                                ? *options.mode
+                  : !recording.hasAccel() && attitude         ? HeadMode::phone
                   : recording.hasMag() && recording.hasGyro() ? HeadMode::imu9
                   : recording.hasGyro()                       ? HeadMode::imu6
                                                               : HeadMode::tilt;
-  if (mode != HeadMode::tilt && !recording.hasGyro()) {
+  if (mode == HeadMode::phone && !attitude) {
+    throw InputError(src +
+                     ": --mode phone needs the phone's own attitude (Sensor Logger's "
+                     "Orientation.csv); this recording has none: use --mode imu6 or imu9");
+  }
+  if (mode != HeadMode::phone && !recording.hasAccel()) {
+    throw InputError(src + ": no accelerometer samples; every head mode needs an accelerometer" +
+                     (attitude ? std::string("; the recording has the phone's own attitude: "
+                                             "use --mode phone")
+                               : std::string()));
+  }
+  if ((mode == HeadMode::imu6 || mode == HeadMode::imu9) && !recording.hasGyro()) {
     throw InputError(src + ": no gyroscope samples; --mode " + std::string(toString(mode)) +
                      " needs one: pass the gyroscope file too, or use --mode tilt");
   }
@@ -114,13 +137,17 @@ HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& option
                      "magnetometer file too, or use --mode imu6");
   }
   if (options.frame == HeadFrame::world && mode == HeadMode::tilt) {
-    throw InputError("--frame world needs --mode imu6 or imu9 (tilt has no heading)");
+    throw InputError("--frame world needs --mode imu6, imu9 or phone (tilt has no heading)");
   }
 
   HeadResult result;
   result.summary.mode = mode;
   result.summary.frame = options.frame;
   result.summary.offset_ms = options.offset_ms;
+  result.summary.notes = recording.notes;
+  // The estimate as world_from_sensor per sample, for the comparison with the references.
+  std::vector<std::int64_t> estimate_time_us;
+  std::vector<glm::dquat> estimate;
 
   // Per-sample orientation: head in a level Y-up world (or the sensor in ENU for frame=world).
   std::vector<double> time_ms;  // video time of each used sample
@@ -147,6 +174,8 @@ HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& option
       const TiltRad t = thesisTilt(glm::dvec3(-h.x, -h.z, h.y), options.tilt_mu);
       rot.push_back(quatFromEuler(EulerDeg{0.0, t.pitch_rad * kDeg, t.roll_rad * kDeg}));
       time_ms.push_back(times[i] / 1000.0 - options.offset_ms);
+      estimate_time_us.push_back(times[i]);
+      estimate.push_back(orientationFromGravity(a_phone, nullptr));
     }
   } else {
     FusionOptions fo = options.fusion;
@@ -154,13 +183,20 @@ HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& option
     if (options.frame == HeadFrame::head && glm::length(fo.lever_arm_m) == 0.0) {
       fo.lever_arm_m = phone_from_head * options.rig_lever_arm_head_m;
     }
-    const std::vector<glm::dquat> q =
-        estimateOrientation(all, fo, &result.summary.fusion, progress);
+    if (mode == HeadMode::phone) {
+      // The phone's own attitude, at its own times; its heading is arbitrary without north.
+      estimate_time_us = attitude->time_us;
+      estimate = attitude->world_from_sensor;
+    } else {
+      estimate = estimateOrientation(all, fo, &result.summary.fusion, progress);
+      for (const ImuSample& s : all) estimate_time_us.push_back(s.time_us);
+    }
     const glm::dquat yup_from_enu = yupFromEnu();
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      time_ms.push_back(all[i].time_us / 1000.0 - options.offset_ms);
-      rot.push_back(options.frame == HeadFrame::world ? q[i]
-                                                      : yup_from_enu * q[i] * phone_from_head);
+    for (std::size_t i = 0; i < estimate.size(); ++i) {
+      time_ms.push_back(estimate_time_us[i] / 1000.0 - options.offset_ms);
+      rot.push_back(options.frame == HeadFrame::world
+                        ? estimate[i]
+                        : yup_from_enu * estimate[i] * phone_from_head);
     }
     if (options.frame == HeadFrame::head && !rot.empty()) {
       // Yaw 0 is the heading at the first sample.
@@ -171,6 +207,12 @@ HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& option
   }
   result.summary.samples = static_cast<std::int64_t>(rot.size());
   if (rot.empty()) throw InputError(src + ": no usable sensor samples");
+  for (const DeviceReference& reference : recording.references) {
+    if (mode == HeadMode::phone && &reference == attitude) continue;  // itself
+    result.summary.references.push_back(compareWithReference(
+        estimate_time_us, estimate,
+        mode == HeadMode::imu9 || (mode == HeadMode::phone && attitude->has_north), reference));
+  }
 
   // Neutral pose: the mean rotation over +-0.25 s around the neutral time becomes the identity.
   if (options.frame == HeadFrame::head && options.neutral_s) {

@@ -17,6 +17,13 @@ bool ImuRecording::hasMag() const {
   return std::any_of(samples.begin(), samples.end(), [](const ImuSample& s) { return s.has_mag; });
 }
 
+const DeviceReference* ImuRecording::reference(DeviceReference::Kind kind) const {
+  for (const DeviceReference& r : references) {
+    if (r.kind == kind) return &r;
+  }
+  return nullptr;
+}
+
 std::string ImuRecording::brief() const {
   std::string out = format + ": " + std::to_string(samples.size()) + " samples";
   auto add = [&out](const char* name, double hz) {
@@ -28,6 +35,7 @@ std::string ImuRecording::brief() const {
   if (!samples.empty()) {
     out += ", " + formatFixed((samples.back().time_us - samples.front().time_us) * 1e-6, 1) + " s";
   }
+  for (const DeviceReference& r : references) out += "; reference: " + r.name;
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -12,6 +13,7 @@
 
 #include "ilme/model/atomic_file.hpp"
 #include "ilme/model/csv.hpp"
+#include "ilme/sensors/reference.hpp"
 #include "zip_archive.hpp"
 
 namespace ilme::sensors {
@@ -88,7 +90,8 @@ void finish(ImuRecording& rec, const SensorStream& accel, const SensorStream& gy
   rec.gyro_rate_hz = gyro.rateHz();
   rec.mag_rate_hz = mag.rateHz();
   rec.samples = mergeStreams(accel, gyro, mag);
-  if (rec.samples.empty()) {
+  // An export with only the phone's attitude is still a recording (ilme head --mode phone).
+  if (rec.samples.empty() && rec.references.empty()) {
     throw InputError(rec.source + ": no sensor samples; the file is empty or has only a header");
   }
 }
@@ -143,7 +146,18 @@ bool isGenericHeader(const std::vector<std::string>& header) {
 // ---------------------------------------------------------------------------------------------
 // Sensor Logger and phyphox: one CSV per sensor.
 
-enum class Kind { accel, user_accel, gravity, gyro, mag, ignored };
+enum class Kind {
+  accel,        // accelerometer with gravity (phyphox)
+  user_accel,   // gravity removed (Sensor Logger's Accelerometer.csv, phyphox "linear")
+  raw_accel,    // Sensor Logger's AccelerometerUncalibrated.csv: with gravity, as measured
+  gravity,      // the phone's own gravity estimate (Gravity.csv)
+  gyro,         // Gyroscope.csv (bias-corrected by the phone)
+  raw_gyro,     // GyroscopeUncalibrated.csv
+  mag,          // Magnetometer.csv
+  raw_mag,      // MagnetometerUncalibrated.csv
+  orientation,  // the phone's own attitude (Orientation.csv)
+  ignored
+};
 
 struct Classified {
   SensorFormat format = SensorFormat::automatic;
@@ -172,9 +186,13 @@ Classified classify(const std::vector<std::string>& header, const std::string& d
   if (std::find(header.begin(), header.end(), "seconds_elapsed") != header.end()) {
     c.format = SensorFormat::sensor_logger;
     if (stem == "accelerometer") c.kind = Kind::user_accel;
+    if (stem == "accelerometeruncalibrated") c.kind = Kind::raw_accel;
     if (stem == "gravity") c.kind = Kind::gravity;
     if (stem == "gyroscope") c.kind = Kind::gyro;
+    if (stem == "gyroscopeuncalibrated") c.kind = Kind::raw_gyro;
     if (stem == "magnetometer") c.kind = Kind::mag;
+    if (stem == "magnetometeruncalibrated") c.kind = Kind::raw_mag;
+    if (stem == "orientation") c.kind = Kind::orientation;
     return c;
   }
   if (isGenericHeader(header)) c.format = SensorFormat::generic_csv;
@@ -187,12 +205,20 @@ const char* kindName(Kind k) {
       return "accelerometer";
     case Kind::user_accel:
       return "linear acceleration";
+    case Kind::raw_accel:
+      return "uncalibrated accelerometer";
     case Kind::gravity:
       return "gravity";
     case Kind::gyro:
       return "gyroscope";
+    case Kind::raw_gyro:
+      return "uncalibrated gyroscope";
     case Kind::mag:
       return "magnetometer";
+    case Kind::raw_mag:
+      return "uncalibrated magnetometer";
+    case Kind::orientation:
+      return "orientation";
     case Kind::ignored:
       break;
   }
@@ -236,7 +262,7 @@ struct CsvSource {
 };
 
 // Rewrites messages about a temporary extraction path to name the archive entry instead.
-[[noreturn]] void rethrowNamed(const InputError& e, const CsvSource& src) {
+std::string namedMessage(const InputError& e, const CsvSource& src) {
   std::string m = e.what();
   const std::string p = src.path.string();
   if (p != src.display) {
@@ -245,7 +271,11 @@ struct CsvSource {
       at += src.display.size();
     }
   }
-  throw InputError(m);
+  return m;
+}
+
+[[noreturn]] void rethrowNamed(const InputError& e, const CsvSource& src) {
+  throw InputError(namedMessage(e, src));
 }
 
 struct TempFolder {
@@ -278,13 +308,143 @@ bool isVideoFile(const fs::path& p) {
   return ext == ".mp4" || ext == ".mov" || ext == ".360" || ext == ".lrv";
 }
 
+// Sensor Logger's Metadata.csv: the platform the app ran on ("ios", "android").
+struct Metadata {
+  std::optional<PhonePlatform> platform;
+};
+
+Metadata readMetadata(CsvReader& csv, const std::string& display, std::vector<std::string>& notes) {
+  Metadata m;
+  const auto column = csv.column("platform");
+  if (!column) {
+    notes.push_back(display + ":1: no 'platform' column; the platform is told from the files");
+    return m;
+  }
+  if (!csv.next()) {
+    notes.push_back(display + ": no row after the header; the platform is told from the files");
+    return m;
+  }
+  const std::string value = lower(std::string(csv.field(*column)));
+  if (value == "ios") {
+    m.platform = PhonePlatform::ios;
+  } else if (value == "android") {
+    m.platform = PhonePlatform::android;
+  } else {
+    notes.push_back(csv.where() + "platform '" + std::string(csv.field(*column)) +
+                    "' is neither ios nor android; the platform is told from the files instead "
+                    "(pass --platform ios or android to say it)");
+  }
+  return m;
+}
+
+// Sensor Logger's Orientation.csv: the phone's own attitude, columns qw, qx, qy, qz in any order
+// (iOS: time,seconds_elapsed,yaw,qx,qz,roll,qw,qy,pitch; Android:
+// time,seconds_elapsed,qz,qy,qx,qw,roll,pitch,yaw). Rows that are not a unit quaternion (NaN, an
+// empty cell, zeros) are skipped and counted; a file that cannot be used is left out with a note.
+std::optional<DeviceReference> readOrientation(CsvReader& csv, const std::string& display,
+                                               std::vector<std::string>& notes) {
+  const char* names[5] = {"seconds_elapsed", "qw", "qx", "qy", "qz"};
+  std::size_t col[5];
+  std::string missing;
+  for (int k = 0; k < 5; ++k) {
+    const auto c = csv.column(names[k]);
+    if (!c) missing += (missing.empty() ? "" : ", ") + std::string(names[k]);
+    col[k] = c.value_or(0);
+  }
+  if (!missing.empty()) {
+    notes.push_back(display +
+                    ":1: the phone's attitude needs the columns seconds_elapsed, qw, "
+                    "qx, qy and qz; missing " +
+                    missing + "; it is left out (the estimate is made without the cross-check)");
+    return std::nullopt;
+  }
+  DeviceReference ref;
+  ref.kind = DeviceReference::Kind::attitude;
+  ref.name = "the phone's attitude (" + fs::path(display).filename().string() + ")";
+  ref.source = display;
+  std::int64_t skipped = 0, first_skipped_line = 0;
+  while (csv.next()) {
+    double v[5];
+    bool ok = true;
+    for (int k = 0; k < 5 && ok; ++k) {
+      const std::string text(csv.field(col[k]));
+      char* end = nullptr;
+      v[k] = std::strtod(text.c_str(), &end);
+      ok = !text.empty() && end && *end == '\0' && std::isfinite(v[k]);
+    }
+    glm::dquat q(v[1], v[2], v[3], v[4]);
+    const double norm = ok ? glm::length(q) : 0.0;
+    const std::int64_t t = ok ? toUs(v[0]) : 0;
+    ok = ok && std::abs(norm - 1.0) < 0.01 && (ref.time_us.empty() || t > ref.time_us.back());
+    if (!ok) {
+      if (skipped++ == 0) first_skipped_line = csv.lineNumber();
+      continue;
+    }
+    ref.time_us.push_back(t);
+    ref.world_from_sensor.push_back(q / norm);
+  }
+  if (skipped > 0) {
+    notes.push_back(display + ":" + std::to_string(first_skipped_line) + ": " +
+                    std::to_string(skipped) + (skipped == 1 ? " row is" : " rows are") +
+                    " not a unit quaternion with a time after the row before (NaN, an empty "
+                    "cell, a time going backwards) and " +
+                    (skipped == 1 ? "is" : "are") + " left out of the phone's attitude");
+  }
+  if (ref.time_us.size() < 2) {
+    notes.push_back(display + ": fewer than two usable rows; the phone's attitude is left out");
+    return std::nullopt;
+  }
+  return ref;
+}
+
+// The stream's value at time t (linear, held at the ends); the stream must not be empty.
+glm::dvec3 valueAt(const SensorStream& s, std::int64_t t) {
+  const auto it = std::lower_bound(s.time_us.begin(), s.time_us.end(), t);
+  if (it == s.time_us.begin()) return s.values.front();
+  if (it == s.time_us.end()) return s.values.back();
+  const std::size_t j = static_cast<std::size_t>(it - s.time_us.begin());
+  const double a = double(t - s.time_us[j - 1]) / double(s.time_us[j] - s.time_us[j - 1]);
+  return glm::mix(s.values[j - 1], s.values[j], a);
+}
+
+// The share of the accelerometer's samples pointing along the phone's own "up" (its attitude's
+// z axis in the phone's axes): near 1 for Android's convention (+9.81 up), near 0 for iOS's
+// (gravity toward the Earth). Samples outside the attitude's time span are not counted.
+double shareAlongUp(const SensorStream& accel, const DeviceReference& attitude) {
+  long along = 0, counted = 0;
+  std::size_t j = 0;
+  const auto& rt = attitude.time_us;
+  for (std::size_t i = 0; i < accel.time_us.size(); ++i) {
+    const std::int64_t t = accel.time_us[i];
+    if (t < rt.front() || t > rt.back()) continue;
+    while (j + 1 < rt.size() && rt[j + 1] <= t) ++j;
+    const glm::dvec3 up = glm::conjugate(attitude.world_from_sensor[j]) * glm::dvec3(0, 0, 1);
+    ++counted;
+    if (glm::dot(up, accel.values[i]) > 0) ++along;
+  }
+  return counted == 0 ? 0.5 : double(along) / double(counted);
+}
+
 ImuRecording readPerSensorFiles(const std::vector<CsvSource>& files, bool explicit_files,
                                 const ReadOptions& options, const std::string& source) {
   std::map<Kind, SensorStream> streams;
   SensorFormat format = SensorFormat::automatic;
+  std::vector<std::string> notes;
+  std::optional<Metadata> metadata;
+  std::optional<DeviceReference> orientation;
   for (const CsvSource& f : files) {
     try {
       CsvReader csv(f.path);
+      if (lower(stemOf(f.display)) == "metadata" &&
+          std::find(csv.header().begin(), csv.header().end(), "seconds_elapsed") ==
+              csv.header().end()) {
+        try {
+          metadata = readMetadata(csv, f.display, notes);
+        } catch (const InputError& e) {
+          notes.push_back(namedMessage(e, f) + "; the platform is told from the files instead");
+        }
+        continue;
+      }
       Classified c = classify(csv.header(), f.display);
       if (options.format != SensorFormat::automatic && c.format != options.format) {
         if (explicit_files) {
@@ -312,7 +472,21 @@ ImuRecording readPerSensorFiles(const std::vector<CsvSource>& files, bool explic
         if (explicit_files) {
           throw InputError(f.display +
                            ":1: cannot tell which sensor this file holds; name it "
-                           "Accelerometer, Gyroscope, Magnetometer or Gravity");
+                           "Accelerometer, Gyroscope, Magnetometer, Gravity or Orientation");
+        }
+        continue;
+      }
+      if (c.kind == Kind::orientation) {
+        if (orientation) {
+          throw InputError(f.display + ": a second orientation file; pass one recording at a time");
+        }
+        try {
+          orientation = readOrientation(csv, f.display, notes);
+        } catch (const InputError& e) {
+          // A broken reference never stops the estimate.
+          notes.push_back(namedMessage(e, f) +
+                          "; the phone's attitude is left out (the estimate is made without "
+                          "the cross-check)");
         }
         continue;
       }
@@ -346,39 +520,111 @@ ImuRecording readPerSensorFiles(const std::vector<CsvSource>& files, bool explic
   ImuRecording rec;
   rec.format = std::string(toString(format));
   rec.source = source;
-  SensorStream accel;
-  if (streams.count(Kind::accel)) {
-    accel = streams[Kind::accel];
-  } else if (streams.count(Kind::user_accel) && streams.count(Kind::gravity)) {
-    // Sensor Logger: total = user acceleration + gravity, at the user acceleration's times.
-    const SensorStream& user = streams[Kind::user_accel];
-    SensorStream& gravity = streams[Kind::gravity];
-    double scale = 1.0;
-    if (medianNorm(gravity) < 3.0) scale = -kStandardGravity;  // iOS: g, toward the Earth
-    const SensorStream none;
-    const std::vector<ImuSample> g = mergeStreams(gravity, none, none);
-    accel.source = user.source;
-    std::size_t j = 0;
-    for (std::size_t i = 0; i < user.time_us.size(); ++i) {
-      const std::int64_t t = user.time_us[i];
-      while (j + 1 < g.size() && g[j + 1].time_us <= t) ++j;
-      if (g.empty() || t < g.front().time_us - 200000 || t > g.back().time_us + 200000) continue;
-      glm::dvec3 gv = g[j].accel_m_per_s2;
-      if (j + 1 < g.size() && t > g[j].time_us) {
-        const double a = double(t - g[j].time_us) / double(g[j + 1].time_us - g[j].time_us);
-        gv = glm::mix(g[j].accel_m_per_s2, g[j + 1].accel_m_per_s2, std::min(1.0, a));
-      }
-      accel.time_us.push_back(t);
-      accel.values.push_back((user.values[i] + gv) * scale);
+  auto stream = [&streams](Kind k) -> const SensorStream* {
+    const auto it = streams.find(k);
+    return it == streams.end() ? nullptr : &it->second;
+  };
+  const SensorStream none;
+  const SensorStream* gyro = stream(Kind::gyro) ? stream(Kind::gyro) : stream(Kind::raw_gyro);
+  const SensorStream* mag = stream(Kind::mag) ? stream(Kind::mag) : stream(Kind::raw_mag);
+
+  // The phone's attitude: which way its quaternion turns is told by the gyroscope where the
+  // recording turns enough (both platforms document world_from_sensor, the default).
+  if (orientation && gyro) {
+    const std::vector<ImuSample> g = mergeStreams(none, *gyro, none);
+    if (quaternionSenseFromGyro(g, orientation->time_us, orientation->world_from_sensor) ==
+        QuaternionSense::sensor_from_world) {
+      for (auto& q : orientation->world_from_sensor) q = glm::conjugate(q);
+      notes.push_back(orientation->source +
+                      ": the quaternion turns the other way from the gyroscope "
+                      "(sensor_from_world); read inverted");
     }
-  } else if (streams.count(Kind::user_accel)) {
-    throw InputError(streams[Kind::user_accel].source +
+  }
+  if (orientation) orientation->has_north = mag != nullptr;
+
+  SensorStream accel;
+  if (stream(Kind::accel)) {
+    accel = *stream(Kind::accel);
+  } else if (format == SensorFormat::sensor_logger &&
+             (stream(Kind::raw_accel) || (stream(Kind::user_accel) && stream(Kind::gravity)))) {
+    // Sensor Logger: the raw accelerometer where the export has it (what the sensor measured),
+    // else user acceleration + the phone's gravity. Units: iOS writes the raw accelerometer in
+    // g, gravity and user acceleration in g (older versions) or m/s^2; Android m/s^2. Sign:
+    // Android's accelerometer reads +9.81 on the axis pointing up, iOS's (Core Motion) points
+    // toward the Earth.
+    const SensorStream* raw = stream(Kind::raw_accel);
+    const SensorStream* gravity = stream(Kind::gravity);
+    const SensorStream* user = stream(Kind::user_accel);
+    if (raw) {
+      const double m = medianNorm(*raw);
+      const double unit = (m > 0.5 && m < 2.0) ? kStandardGravity : 1.0;
+      accel.source = raw->source;
+      accel.time_us = raw->time_us;
+      for (const glm::dvec3& v : raw->values) accel.values.push_back(v * unit);
+    } else {
+      const double unit = medianNorm(*gravity) < 3.0 ? kStandardGravity : 1.0;
+      accel.source = user->source;
+      for (std::size_t i = 0; i < user->time_us.size(); ++i) {
+        const std::int64_t t = user->time_us[i];
+        if (t < gravity->time_us.front() - 200000 || t > gravity->time_us.back() + 200000) {
+          continue;
+        }
+        accel.time_us.push_back(t);
+        accel.values.push_back((user->values[i] + valueAt(*gravity, t)) * unit);
+      }
+    }
+    const std::string file = fs::path(accel.source).filename().string();
+    // The platform: said by the user, else Metadata.csv, else what only one platform writes
+    // (the raw accelerometer or gravity in g: iOS), else the phone's own attitude (its z axis is
+    // up on both platforms), else Android's convention assumed.
+    PhonePlatform platform = PhonePlatform::android;
+    std::string how;
+    const double m_raw = raw ? medianNorm(*raw) : 0.0;
+    const bool g_units = raw ? (m_raw > 0.5 && m_raw < 2.0) : medianNorm(*gravity) < 3.0;
+    if (options.platform != PhonePlatform::automatic) {
+      platform = options.platform;
+      how = "as --platform says";
+      if (metadata && metadata->platform && *metadata->platform != platform) {
+        how += " (Metadata.csv says " + std::string(toString(*metadata->platform)) + ")";
+      }
+    } else if (metadata && metadata->platform) {
+      platform = *metadata->platform;
+      how = "as Metadata.csv says";
+    } else if (g_units) {
+      platform = PhonePlatform::ios;
+      how = "told by " + file + " in units of g, which only iOS writes";
+    } else if (orientation) {
+      const double along = shareAlongUp(accel, *orientation);
+      platform = along < 0.5 ? PhonePlatform::ios : PhonePlatform::android;
+      how = "told by the phone's own attitude (" + orientation->source + "): " + file +
+            (along < 0.5 ? " points toward the Earth" : " points up") + " on " +
+            formatFixed(100.0 * (along < 0.5 ? 1.0 - along : along), 0) + " % of its samples";
+    } else {
+      how =
+          "assumed: no Metadata.csv, no Orientation.csv and values in m/s^2 do not tell the "
+          "platform; if the head comes out upside down, pass --platform ios";
+    }
+    if (platform == PhonePlatform::ios) {
+      for (glm::dvec3& v : accel.values) v = -v;
+    }
+    notes.push_back(std::string(platform == PhonePlatform::ios ? "iOS" : "Android") +
+                    " sign convention (" +
+                    (platform == PhonePlatform::ios ? "gravity toward the Earth" : "+9.81 up") +
+                    ") for " + file + (raw ? "" : " + Gravity.csv") + ", " + how);
+  } else if (stream(Kind::user_accel)) {
+    throw InputError(stream(Kind::user_accel)->source +
                      ": this acceleration has gravity removed and no Gravity.csv was given; "
                      "export the recording with gravity (or the raw accelerometer) enabled");
+  } else if (stream(Kind::gravity) && format == SensorFormat::sensor_logger) {
+    notes.push_back(stream(Kind::gravity)->source +
+                    ": gravity without the accelerometer (Accelerometer.csv or "
+                    "AccelerometerUncalibrated.csv) is not used");
   }
   accel.source = accel.source.empty() ? source : accel.source;
   checkAccelerometer(accel, options.check_accel_magnitude);
-  finish(rec, accel, streams[Kind::gyro], streams[Kind::mag]);
+  if (orientation) rec.references.push_back(std::move(*orientation));
+  rec.notes = std::move(notes);
+  finish(rec, accel, gyro ? *gyro : none, mag ? *mag : none);
   return rec;
 }
 
@@ -400,6 +646,25 @@ std::string_view toString(SensorFormat format) {
       return "gpmf";
   }
   return "auto";
+}
+
+std::string_view toString(PhonePlatform platform) {
+  switch (platform) {
+    case PhonePlatform::automatic:
+      return "auto";
+    case PhonePlatform::android:
+      return "android";
+    case PhonePlatform::ios:
+      return "ios";
+  }
+  return "auto";
+}
+
+PhonePlatform phonePlatformFromString(std::string_view text) {
+  for (PhonePlatform p : {PhonePlatform::automatic, PhonePlatform::android, PhonePlatform::ios}) {
+    if (text == toString(p)) return p;
+  }
+  throw InputError("platform '" + std::string(text) + "' is not one of auto, android, ios");
 }
 
 SensorFormat sensorFormatFromString(std::string_view text) {

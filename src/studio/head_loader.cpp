@@ -58,6 +58,10 @@ void HeadLoader::estimate() {
         if ((*head)->sync) {
           text += (*head)->sync->estimated ? ", synced by the taps" : ", synced by the offset";
         }
+        // The device's own orientation, so a recording read wrongly shows at once.
+        for (const sensors::ReferenceAgreement& r : (*head)->summary.references) {
+          text += "; " + QString::fromStdString(r.headline());
+        }
         emit message(text);
       });
 }

@@ -11,7 +11,8 @@ namespace {
 
 const char* kProject = R"({
   "format": "ilme-project", "version": 1, "name": "shoot one",
-  "sources": {"video": "media/capture.mp4", "sensors": ["media/sensors.csv"]},
+  "sources": {"video": "media/capture.mp4", "sensors": ["media/sensors.csv"],
+              "sensor_platform": "ios"},
   "calibration": "calibration.json",
   "takes": [{"name": "hello", "start": 1.0, "end": 3.5}],
   "head": {"mode": "imu9", "offset_ms": 480, "gyro_delay_ms": 4.5},
@@ -48,6 +49,7 @@ TEST_CASE("a saved project loads back the same") {
   CHECK(back.inline_cuts.takes[0].name == "hello");
   CHECK(back.head.offset_ms == 480);
   CHECK(back.head.gyro_delay_ms == 4.5);
+  CHECK(back.sources.sensor_platform == "ios");
   CHECK(back.filters.moving_average_window == 3);
   CHECK(test::readText(dir / "copy.json").find("\"media/capture.mp4\"") != std::string::npos);
 }
@@ -83,6 +85,10 @@ TEST_CASE("a project with a bad field is refused naming the field") {
   test::writeText(dir / "e.json", R"({"format":"ilme-project","version":1,
     "sources":{"video":"v.mp4"},"calibration":"c.json","head":{"gyro_delay_ms":250}})");
   CHECK_THROWS_WITH(loadProject(dir / "e.json"), Catch::Contains("head.gyro_delay_ms"));
+  test::writeText(dir / "f.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4","sensor_platform":"windows"},"calibration":"c.json"})");
+  CHECK_THROWS_WITH(loadProject(dir / "f.json"),
+                    Catch::Contains("sources.sensor_platform") && Catch::Contains("ios"));
   test::writeText(dir / "d.json", "{ broken");
   CHECK_THROWS_WITH(loadProject(dir / "d.json"), Catch::Contains("not valid JSON"));
 }

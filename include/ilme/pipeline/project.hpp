@@ -20,11 +20,12 @@ struct ProjectSources {
   std::filesystem::path video;                 // the helmet phone's video (its audio is used)
   std::vector<std::filesystem::path> sensors;  // sensor logs; empty = no head motion
   std::string sensor_format = "auto";          // see `ilme head --help`
+  std::string sensor_platform = "auto";        // Sensor Logger: auto | android | ios
   std::optional<std::filesystem::path> audio;  // another audio file instead of the video's own
 };
 
 struct HeadSettings {
-  std::string mode = "auto";     // tilt | imu6 | imu9 | auto (imu9 when a magnetometer is logged)
+  std::string mode = "auto";     // tilt | imu6 | imu9 | phone | auto (imu9 with a magnetometer)
   std::string sync = "auto";     // auto (taps, falling back to offset_ms) | offset
   std::int64_t offset_ms = 500;  // sensor log start minus video start; thesis phone: ~500 ms
   std::string mounting;          // empty = the default mounting (docs/head.md)

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ilme/model/clip.hpp"
 #include "ilme/model/progress.hpp"
@@ -28,13 +29,16 @@
 #include "ilme/sensors/fusion.hpp"
 #include "ilme/sensors/imu_sample.hpp"
 #include "ilme/sensors/mounting.hpp"
+#include "ilme/sensors/reference.hpp"
 
 namespace ilme::sensors {
 
-enum class HeadMode { tilt, imu6, imu9 };
+// phone: the device's own attitude (Sensor Logger's Orientation.csv) as the head source, for
+// recordings whose raw sensors are missing.
+enum class HeadMode { tilt, imu6, imu9, phone };
 enum class HeadFrame { head, world };
 std::string_view toString(HeadMode mode);
-// "tilt", "imu6", "imu9"; throws InputError otherwise.
+// "tilt", "imu6", "imu9", "phone"; throws InputError otherwise.
 HeadMode headModeFromString(std::string_view text);
 
 // Thesis roll (2.4) and pitch (2.7) of an accelerometer reading in the thesis's axes, radians;
@@ -57,7 +61,8 @@ struct NeckLimits {
 
 struct HeadOptions {
   std::optional<HeadMode> mode;  // default: imu9 with a magnetometer, imu6 with a gyroscope, else
-                                 // tilt
+                                 // tilt; phone when there is no accelerometer but the phone's
+                                 // attitude
   HeadFrame frame = HeadFrame::head;
   Mounting mounting = defaultMounting();  // phone axes on the head (mounting.hpp)
   std::optional<double> neutral_s;        // video time of the neutral pose, s; none: level + yaw 0
@@ -83,7 +88,13 @@ struct HeadSummary {
   std::int64_t clamped = 0;  // frames whose angles were clamped to the neck limits
   double offset_ms = 0.0;
   FusionDiagnostics fusion;  // imu6 / imu9 only
+  // The estimate against each of the recording's own references (reference.hpp), and what the
+  // reader noted (ImuRecording::notes).
+  std::vector<ReferenceAgreement> references;
+  std::vector<std::string> notes;
   std::string brief() const;
+  // The agreement with the references alone, "" without any: "vs GoPro GRAV: inclination ...".
+  std::string referencesBrief() const;
 };
 
 struct HeadResult {
@@ -93,7 +104,9 @@ struct HeadResult {
 };
 
 // Throws InputError when the recording lacks what the mode needs (no accelerometer; imu6 / imu9
-// without a gyroscope; imu9 without a magnetometer) or the neutral time is outside it.
+// without a gyroscope; imu9 without a magnetometer; phone without the phone's attitude) or the
+// neutral time is outside it. The estimate (world_from_sensor per sample) is compared with each
+// of the recording's references (HeadSummary::references).
 HeadResult estimateHead(const ImuRecording& recording, const HeadOptions& options,
                         const Progress& progress = {});
 

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "ilme/sensors/reference.hpp"
+
 namespace ilme::sensors {
 
 struct ImuSample {
@@ -50,10 +52,18 @@ struct ImuRecording {
   double accel_rate_hz = 0.0;
   double gyro_rate_hz = 0.0;
   double mag_rate_hz = 0.0;
+  // The device's own orientation recorded beside the sensors (reference.hpp): the phone's
+  // attitude, a GoPro's CORI and GRAV. Empty when the recording has none.
+  std::vector<DeviceReference> references;
+  // What the reader decided or left out, for the user: the platform's sign convention and how it
+  // was told, a stream of an unexpected layout left out, a reference file that could not be read.
+  std::vector<std::string> notes;
 
   bool hasAccel() const;
   bool hasGyro() const;
   bool hasMag() const;
+  // The first reference of this kind, or nullptr.
+  const DeviceReference* reference(DeviceReference::Kind kind) const;
   // "phyphox: 10577 samples, accelerometer 100.4 Hz, gyroscope 100.2 Hz, magnetometer 100.2 Hz".
   std::string brief() const;
 };

@@ -9,10 +9,17 @@
 //                   GenericCsvOptions (`--map`, `--accel-unit`, ...).
 //  - sensor-logger  the Sensor Logger app (Android, iOS): a folder or .zip holding
 //                   Accelerometer.csv (gravity removed), Gravity.csv, Gyroscope.csv,
-//                   Magnetometer.csv with `time,seconds_elapsed,z,y,x`; the accelerometer is
-//                   rebuilt as user acceleration + gravity. Values whose gravity is about 1 are
-//                   taken as iOS's g units with Core Motion's sign (gravity toward the Earth) and
-//                   converted to the Android convention used here (+9.81 up).
+//                   Magnetometer.csv with `time,seconds_elapsed,z,y,x`, and on iOS
+//                   AccelerometerUncalibrated.csv (gravity included, in g),
+//                   GyroscopeUncalibrated.csv, Metadata.csv; Orientation.csv (the phone's own
+//                   attitude, qw, qx, qy, qz) becomes a DeviceReference (reference.hpp). The
+//                   accelerometer is the raw one where the export has it, else user
+//                   acceleration + gravity; g units are converted, and iOS's sign (Core Motion:
+//                   gravity toward the Earth) is turned into the convention used here (+9.81
+//                   up). The platform: ReadOptions::platform, else Metadata.csv's `platform`,
+//                   else g units (only iOS writes them), else the phone's attitude (its z axis
+//                   is up on both platforms: the accelerometer's sign against it), else Android
+//                   assumed; the choice and how it was made is a note on the recording.
 //  - phyphox        one CSV per sensor with `"Time (s)","X (m/s^2)",...` (accelerometer with
 //                   gravity, rad/s, µT), given as files, a folder or a .zip; the sensor is told by
 //                   the header's units.
@@ -39,6 +46,13 @@ namespace ilme::sensors {
 
 enum class SensorFormat { automatic, generic_csv, sensor_logger, phyphox, gpmf };
 
+// The phone a Sensor Logger export was made on: its accelerometer's sign convention.
+enum class PhonePlatform { automatic, android, ios };
+// "auto", "android", "ios".
+std::string_view toString(PhonePlatform platform);
+// The inverse of toString; throws InputError listing the names.
+PhonePlatform phonePlatformFromString(std::string_view text);
+
 // "auto", "generic-csv", "sensor-logger", "phyphox", "gpmf".
 std::string_view toString(SensorFormat format);
 // The inverse of toString; throws InputError listing the names.
@@ -63,6 +77,8 @@ struct GenericCsvOptions {
 
 struct ReadOptions {
   SensorFormat format = SensorFormat::automatic;  // automatic = told by the files' contents
+  // Sensor Logger: the phone's platform; automatic = Metadata.csv, else told by the files.
+  PhonePlatform platform = PhonePlatform::automatic;
   GenericCsvOptions generic;
   // Sanity checks on what an accelerometer must read: a median magnitude outside
   // [0.5, 2] x gravity means the file is not an accelerometer in m/s^2 (or the unit is wrong).
@@ -94,6 +110,7 @@ ImuRecording readSensors(const std::vector<std::filesystem::path>& paths,
 // The individual readers (readSensors dispatches to these).
 ImuRecording readGenericCsv(const std::filesystem::path& path, const GenericCsvOptions& options);
 ImuRecording readGpmf(const std::filesystem::path& path);
+
 
 // Writes a generic sensor CSV (time_s plus the groups present in any sample; empty cells where a
 // sample lacks one), atomically. readGenericCsv reads it back.
