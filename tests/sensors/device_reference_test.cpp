@@ -394,3 +394,227 @@ TEST_CASE(
     CHECK(r.hasAccel());
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// GPMF
+
+namespace {
+
+std::string be16(int v) {
+  return {static_cast<char>((v >> 8) & 0xff), static_cast<char>(v & 0xff)};
+}
+std::string be32(std::uint32_t v) { return be16(int(v >> 16)) + be16(int(v & 0xffff)); }
+std::string be64(std::uint64_t v) {
+  return be32(std::uint32_t(v >> 32)) + be32(std::uint32_t(v & 0xffffffffu));
+}
+
+std::string klv(const std::string& key, char type, int struct_size, int repeat,
+                const std::string& data) {
+  std::string out =
+      key + std::string(1, type) + std::string(1, char(struct_size)) + be16(repeat) + data;
+  while (out.size() % 4) out += '\0';
+  return out;
+}
+std::string nest(const std::string& key, const std::string& inner) {
+  return klv(key, '\0', 4, int(inner.size() / 4), inner);
+}
+
+// int16 samples, `fields` per sample.
+std::string shorts(const std::vector<std::vector<double>>& rows) {
+  std::string out;
+  for (const auto& r : rows) {
+    for (double v : r) out += be16(static_cast<int>(std::lround(v)) & 0xffff);
+  }
+  return out;
+}
+std::string stream(const std::string& key, int fields, double scal,
+                   const std::vector<std::vector<double>>& rows, std::optional<std::int64_t> stmp,
+                   const std::string& orin = "") {
+  std::string inner;
+  if (stmp) inner += klv("STMP", 'J', 8, 1, be64(static_cast<std::uint64_t>(*stmp)));
+  if (!orin.empty()) inner += klv("ORIN", 'c', 3, 1, orin);
+  inner += klv("SCAL", 's', 2, 1, be16(static_cast<int>(scal)));
+  std::vector<std::vector<double>> scaled;
+  for (const auto& r : rows) {
+    std::vector<double> s;
+    for (double v : r) s.push_back(v * scal);
+    scaled.push_back(s);
+  }
+  inner += klv(key, 's', 2 * fields, int(rows.size()), shorts(scaled));
+  return nest("STRM", inner);
+}
+
+struct CameraTake {
+  std::vector<GpmfPayload> payloads;
+  std::function<glm::dquat(double)> truth;  // world_from_camera at video time t
+};
+
+struct TakeOptions {
+  double imu_lag_s = 0.013;  // the IMU's timestamps run this late
+  bool stmp = true;
+  bool cori_three_fields = false;
+  bool magn = false;
+  bool magn_turning = true;
+};
+
+// A 4 s take: the camera turns about all three axes (rates up to about 60 deg/s); ACCL and GYRO
+// at 200 Hz (ORIN "XzY": stored X, -Z, Y), CORI and GRAV per frame (30 fps), MAGN at 25 Hz (4
+// values, no ORIN, stored y, -x, z of the field plus a constant offset).
+CameraTake makeTake(const TakeOptions& o) {
+  CameraTake take;
+  auto rate = [](double t) {
+    return glm::dvec3(0.6 * std::sin(2.1 * t), 0.5 * std::sin(1.3 * t + 1),
+                      1.0 * std::sin(0.9 * t));
+  };
+  // Integrate the truth finely once.
+  const double dt = 0.0005;
+  std::vector<glm::dquat> q{glm::dquat(1, 0, 0, 0)};
+  for (double t = -0.2; t < 4.3; t += dt) {
+    const glm::dvec3 w = rate(t + dt / 2) * dt;
+    q.push_back(glm::normalize(q.back() * glm::angleAxis(glm::length(w), glm::normalize(w))));
+  }
+  take.truth = [q, dt](double t) {
+    const double k = (t + 0.2) / dt;
+    const std::size_t i = std::min(q.size() - 1, static_cast<std::size_t>(std::max(0.0, k)));
+    return q[i];
+  };
+  const glm::dvec3 field_world(0, 20, -40);  // uT: north and down
+  const std::int64_t origin = 250000;
+  for (int p = 0; p < 4; ++p) {
+    std::vector<std::vector<double>> accl, gyro, cori, grav, magn;
+    for (int j = 0; j < 200; ++j) {
+      const double t = p + j / 200.0;
+      const glm::dquat r = take.truth(t - o.imu_lag_s);
+      const glm::dvec3 a = glm::conjugate(r) * glm::dvec3(0, 0, kG);
+      const glm::dvec3 w = rate(t - o.imu_lag_s);
+      accl.push_back({a.x, -a.z, a.y});
+      gyro.push_back({w.x, -w.z, w.y});
+    }
+    for (int j = 0; j < 30; ++j) {
+      const double t = p + j / 30.0;
+      const glm::dquat r = take.truth(t);
+      cori.push_back(o.cori_three_fields ? std::vector<double>{r.w, r.x, r.z}
+                                         : std::vector<double>{r.w, r.x, r.z, r.y});
+      const glm::dvec3 up = glm::conjugate(r) * glm::dvec3(0, 0, 1);
+      grav.push_back({up.x, up.z, up.y});
+    }
+    for (int j = 0; j < 25; ++j) {
+      const double t = p - 0.007 + j / 25.0;  // its STMP is 7 ms before the IMU's
+      const glm::dquat r = o.magn_turning ? take.truth(t) : glm::dquat(1, 0, 0, 0);
+      const glm::dvec3 m = glm::conjugate(r) * field_world + glm::dvec3(120, -80, 40);
+      magn.push_back({m.y, -m.x, m.z, 684.1});
+    }
+    const std::int64_t base = origin + p * 1000000;
+    auto at = [&](std::int64_t us) {
+      return o.stmp ? std::optional<std::int64_t>(us) : std::nullopt;
+    };
+    std::string devc = klv("DVNM", 'c', 9, 1, "GoPro Max");
+    devc += stream("ACCL", 3, 400, accl, at(base), "XzY");
+    devc += stream("GYRO", 3, 900, gyro, at(base), "XzY");
+    if (o.magn) devc += stream("MAGN", 4, 10, magn, at(base - 7000));
+    devc += stream("CORI", o.cori_three_fields ? 3 : 4, 32767, cori, at(base));
+    devc += stream("GRAV", 3, 32767, grav, at(base));
+    take.payloads.push_back({double(p), 1.0, nest("DEVC", devc)});
+  }
+  return take;
+}
+
+const ReferenceAgreement* agreementWith(const HeadSummary& s, const std::string& name) {
+  for (const auto& r : s.references) {
+    if (r.name.find(name) != std::string::npos) return &r;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "GPMF CORI and GRAV made from a known motion agree with the estimate, and the IMU's "
+    "13 ms lag behind the frames is measured and cancelled") {
+  for (bool stmp : {true, false}) {
+    INFO((stmp ? "STMP timing" : "payload timing"));
+    TakeOptions o;
+    o.stmp = stmp;
+    const CameraTake take = makeTake(o);
+    const ImuRecording r = readGpmfPayloads(take.payloads, "take.mp4");
+    CHECK(r.clock_is_video);
+    CHECK(r.gyro_rate_hz == Approx(200).epsilon(0.01));
+    REQUIRE(r.references.size() == 2);
+    CHECK(anyNote(r, "take.mp4", "ms behind the frames (measured against CORI)"));
+    // The gyroscope, moved onto the frames, reads the truth's rate at its own time.
+    const ImuSample& s = r.samples[300];
+    const double t = s.time_us * 1e-6;
+    const glm::dquat d = glm::conjugate(take.truth(t - 0.001)) * take.truth(t + 0.001);
+    const glm::dvec3 w_true = glm::dvec3(d.x, d.y, d.z) * (2.0 / 0.002);
+    CHECK(glm::length(s.gyro_rad_per_s - w_true) < 0.003);  // within about 2 ms
+    const HeadResult h = estimateWorld(r);
+    const ReferenceAgreement* cori = agreementWith(h.summary, "CORI");
+    const ReferenceAgreement* grav = agreementWith(h.summary, "GRAV");
+    REQUIRE(cori);
+    REQUIRE(grav);
+    CHECK(*cori->rotation_rms_deg < 0.5);
+    CHECK(*grav->inclination_rms_deg < 0.5);
+    CHECK(grav->compared > 100);
+  }
+}
+
+TEST_CASE("a GPMF magnetometer without ORIN is used only when the gyroscope tells its axes") {
+  SECTION("turning: its axes are found and the field reads in the camera's axes") {
+    TakeOptions o;
+    o.magn = true;
+    const CameraTake take = makeTake(o);
+    const ImuRecording r = readGpmfPayloads(take.payloads, "take.mp4");
+    CHECK(anyNote(r, "MAGN has no ORIN", "told by the gyroscope"));
+    CHECK(anyNote(r, "4th value", "not used"));
+    REQUIRE(r.hasMag());
+    const ImuSample& s = r.samples[400];
+    const glm::dvec3 truth = glm::conjugate(take.truth(s.time_us * 1e-6)) * glm::dvec3(0, 20, -40) +
+                             glm::dvec3(120, -80, 40);
+    CHECK(glm::length(s.mag_ut - truth) < 1.5);
+  }
+  SECTION("a field that does not turn with the camera is left out with a note") {
+    TakeOptions o;
+    o.magn = true, o.magn_turning = false;
+    const ImuRecording r = readGpmfPayloads(makeTake(o).payloads, "take.mp4");
+    CHECK(anyNote(r, "take.mp4: MAGN left out", "the heading comes from the gyroscope alone"));
+    CHECK_FALSE(r.hasMag());
+  }
+}
+
+TEST_CASE("a GPMF stream of an unexpected layout is left out with a note naming the file") {
+  TakeOptions o;
+  o.cori_three_fields = true;
+  const ImuRecording r = readGpmfPayloads(makeTake(o).payloads, "take.mp4");
+  CHECK(anyNote(r, "take.mp4: CORI", "has 3 values per sample, expected 4; left out"));
+  REQUIRE(r.references.size() == 1);  // GRAV still
+  CHECK(r.references[0].kind == DeviceReference::Kind::gravity);
+  CHECK(r.hasGyro());
+
+  // No usable ACCL or GYRO at all: an error naming the file and why.
+  std::string devc = stream("ACCL", 2, 100, {{1, 2}, {3, 4}}, std::nullopt);
+  try {
+    readGpmfPayloads({{0.0, 1.0, nest("DEVC", devc)}}, "bad.mp4");
+    FAIL("expected an InputError");
+  } catch (const InputError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("bad.mp4") && Catch::Contains("ACCL") &&
+                                          Catch::Contains("2 values per sample, expected 3"));
+  }
+}
+
+TEST_CASE("the real GoPro MAX clip agrees with its own CORI and GRAV and leaves its MAGN out") {
+  const ImuRecording r =
+      readSensors({ilme::test::testData() / "gpmf" / "max-heromode-gpmf-small.mp4"});
+  CHECK(r.references.size() == 2);
+  CHECK(anyNote(r, "MAGN left out", "4th value"));
+  CHECK_FALSE(r.hasMag());
+  CHECK(anyNote(r, "ms behind the frames"));
+  const HeadResult h = estimateWorld(r);
+  const ReferenceAgreement* cori = agreementWith(h.summary, "CORI");
+  const ReferenceAgreement* grav = agreementWith(h.summary, "GRAV");
+  REQUIRE(cori);
+  REQUIRE(grav);
+  CHECK(grav->compared > 300);
+  // bench/head_bench prints the figures; the goal there is 1 deg of GRAV.
+  CHECK(*grav->inclination_rms_deg < 1.5);
+  CHECK(*cori->rotation_rms_deg < 3.0);
+}

@@ -1,5 +1,5 @@
-// Readers on small files in their real layouts, on excerpts of real recordings in tests/data, and on
-// bad input; the thesis tilt formulas on hand-computed values.
+// Readers on small files in their real layouts, on excerpts of real recordings in tests/data, and
+// on bad input; the thesis tilt formulas on hand-computed values.
 #include "ilme/sensors/readers.hpp"
 
 #include <catch2/catch.hpp>
@@ -193,10 +193,12 @@ TEST_CASE("the real GoPro HERO7 clip yields accelerometer and gyroscope on the v
   const ImuRecording r = readSensors({ilme::test::testData() / "gpmf" / "hero7-gpmf-small.mp4"});
   CHECK(r.format == "gpmf");
   CHECK(r.clock_is_video);
-  CHECK(r.gyro_rate_hz > 150);
-  CHECK(r.gyro_rate_hz < 220);
+  // One steady rate for the whole take (its payloads hold 171, 216, then about 198 samples, the
+  // last 201 in a payload that lasts 1.735 s): 2175 samples at 198.3 Hz cover 10.96 s.
+  CHECK(r.gyro_rate_hz == Approx(198.3).margin(0.3));
   const double t = (r.samples.back().time_us - r.samples.front().time_us) * 1e-6;
-  CHECK(t == Approx(11.7).margin(0.4));
+  CHECK(t == Approx(10.96).margin(0.05));
+  CHECK(r.samples.front().time_us == Approx(52000).margin(5000));
   std::vector<double> norms;
   for (const auto& s : r.samples) norms.push_back(glm::length(s.accel_m_per_s2));
   std::sort(norms.begin(), norms.end());

@@ -24,8 +24,11 @@
 //                   gravity, rad/s, µT), given as files, a folder or a .zip; the sensor is told by
 //                   the header's units.
 //  - gpmf           a GoPro MP4/MOV: the `gpmd` data track's ACCL, GYRO (and MAGN) streams,
-//                   scaled by SCAL, axes reordered by ORIN, sample times spread over each packet's
-//                   duration. Its clock is the video's clock (ImuRecording::clock_is_video).
+//                   scaled by SCAL, axes reordered by ORIN; CORI and GRAV become
+//                   DeviceReferences. Sample times from each payload's STMP where the camera
+//                   writes it (HERO8 and later, MAX), else from the running sample count (TSMP)
+//                   against the payloads' times; its clock is the video's clock
+//                   (ImuRecording::clock_is_video). Details in gpmf.cpp and docs/formats.md.
 // Streams of different rates are merged onto one time base (mergeStreams).
 //
 // Errors: InputError naming the file (and line) and the problem: missing columns, NaN or text in
@@ -111,6 +114,16 @@ ImuRecording readSensors(const std::vector<std::filesystem::path>& paths,
 ImuRecording readGenericCsv(const std::filesystem::path& path, const GenericCsvOptions& options);
 ImuRecording readGpmf(const std::filesystem::path& path);
 
+// One GPMF payload (a sample of the MP4's gpmd track) and its time span on the video's clock.
+struct GpmfPayload {
+  double time_s = 0.0;
+  double duration_s = 0.0;
+  std::string bytes;  // the KLV records, big-endian, as stored
+};
+// The payloads of one take, as readGpmf reads them after demuxing; `source` names the file in
+// messages and notes. A stream of an unexpected layout is left out with a note; no usable ACCL or
+// GYRO throws InputError.
+ImuRecording readGpmfPayloads(const std::vector<GpmfPayload>& payloads, const std::string& source);
 
 // Writes a generic sensor CSV (time_s plus the groups present in any sample; empty cells where a
 // sample lacks one), atomically. readGenericCsv reads it back.
