@@ -1,7 +1,8 @@
 // Head accuracy (bench/README.md "Head accuracy"): RMS error per axis of tilt, imu6 and imu9 on
 // synthetic sensor logs with truth over several seeds and motions, the 10-minute rest yaw drift,
 // the tap-sync error, and the orientation RMSE on the real BROAD recordings scored as
-// ../shared/data/imu/README.md says (ILME_SHARED_DATA_DIR at configure time): build/bench/head_bench
+// ../shared/data/imu/README.md says (ILME_SHARED_DATA_DIR at configure time), and the devices'
+// own orientation (head_bench_references.hpp): build/bench/head_bench
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "head_bench_references.hpp"  // the devices' own orientation (phones, GoPro)
 #include "ilme/model/csv.hpp"
 #include "ilme/model/rotation.hpp"
 #include "ilme/sensors/head.hpp"
@@ -220,6 +222,8 @@ int main() {
       ok, runs, ok ? sum_sync / ok : 0.0, worst_sync);
 
   const std::filesystem::path data = ILME_BENCH_DATA;
+  head_bench_references::run(data);
+
   const std::pair<const char*, const char*> trials[] = {{"broad_02_slow_rotation.csv", "1.50"},
                                                         {"broad_24_tapping.csv", "1.77"}};
   std::vector<BroadTrial> loaded;
