@@ -2,15 +2,16 @@
 // on the video's time base (docs/head.md).
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "cli.hpp"
 #include "commands.hpp"
 #include "ilme/media/audio_track.hpp"
 #include "ilme/model/csv.hpp"
+#include "ilme/pipeline/animate.hpp"
 #include "ilme/sensors/head.hpp"
 #include "ilme/sensors/head_csv.hpp"
 #include "ilme/sensors/readers.hpp"
-#include "ilme/sensors/sync.hpp"
 
 namespace ilme::app {
 
@@ -115,7 +116,7 @@ int runHead(const QStringList& args) {
     head.limits.roll_deg = optionDouble(parser, "max-roll");
     head.output_rate_hz = optionDouble(parser, "rate");
     const double given_offset = parser.isSet("offset-ms") ? optionDouble(parser, "offset-ms") : 0.0;
-    head.offset_ms = given_offset;
+    head.offset_ms = given_offset;  // checked here; headFromRecording sets the synced one
     if (auto s = head.validate(); !s.isOk()) throw UsageError{s.message()};
 
     std::vector<std::filesystem::path> paths;
@@ -126,26 +127,23 @@ int runHead(const QStringList& args) {
       sensors::writeGenericCsv(recording, optionPath(parser, "write-sensors"));
     }
 
-    if (recording.clock_is_video) {
-      if (!parser.isSet("offset-ms")) head.offset_ms = 0.0;
-      say("the sensors were recorded by the camera itself: no sync needed");
-    } else if (parser.isSet("video")) {
+    std::optional<media::AudioTrack> audio;
+    if (parser.isSet("video") && !recording.clock_is_video) {
       media::AudioDecodeOptions audio_options;
       audio_options.sample_rate_hz = 48000;
       audio_options.mono = true;
-      const media::AudioTrack audio =
-          media::AudioTrack::decode(optionPath(parser, "video"), audio_options);
-      sensors::SyncOptions sync;
-      sync.fallback_offset_ms = given_offset;
-      const sensors::SyncResult found =
-          sensors::estimateSyncOffset(recording.samples, audio.samples, audio.sample_rate_hz, sync);
-      head.offset_ms = found.offset_ms;
-      say(found.brief());
+      audio = media::AudioTrack::decode(optionPath(parser, "video"), audio_options);
     }
+    pipeline::HeadSync sync;
+    sync.taps = audio.has_value();
+    sync.offset_ms = given_offset;
 
     ProgressLine line("head");
-    const sensors::HeadResult result = sensors::estimateHead(recording, head, line.progress());
+    const pipeline::ProjectHead result = pipeline::headFromRecording(
+        recording, head, sync, audio ? &*audio : nullptr, line.progress());
     line.finish();
+    if (result.camera_clock) say("the sensors were recorded by the camera itself: no sync needed");
+    if (result.sync) say(result.sync->brief());
     sensors::writeHeadCsv(result.head, output);
     say(result.summary.brief());
     say("wrote " + output.string());

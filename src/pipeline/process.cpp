@@ -4,9 +4,6 @@
 #include <memory>
 
 #include "ilme/animation/animation_file.hpp"
-#include "ilme/filters/face_normalize.hpp"
-#include "ilme/filters/moving_average.hpp"
-#include "ilme/filters/one_euro.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/calibration.hpp"
 #include "ilme/media/audio_track.hpp"
@@ -15,6 +12,7 @@
 #include "ilme/model/atomic_file.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/model/csv.hpp"
+#include "ilme/model/track_states.hpp"
 #include "ilme/rig/rig_profile.hpp"
 #include "ilme/sensors/head_csv.hpp"
 #include "ilme/sensors/readers.hpp"
@@ -29,46 +27,6 @@ std::string seconds(std::int64_t ms) { return formatFixed(static_cast<double>(ms
 
 }  // namespace
 
-std::shared_ptr<const IFilter> markerSmoothingFilter(const MarkerFilterSettings& settings,
-                                                     const ChannelLayout& tracks_layout) {
-  std::vector<std::string> positions;
-  for (const std::string& marker : trackMarkers(tracks_layout)) {
-    positions.push_back(marker + ".x");
-    positions.push_back(marker + ".y");
-  }
-  if (settings.smoothing == "moving-average") {
-    filters::MovingAverageOptions options;
-    options.window_size = settings.moving_average_window;
-    options.channels = positions;
-    return std::make_shared<filters::MovingAverageFilter>(options);
-  }
-  if (settings.smoothing == "one-euro") {
-    filters::OneEuroOptions options;
-    options.min_cutoff_hz = settings.one_euro_min_cutoff_hz;
-    options.beta = settings.one_euro_beta;
-    options.channels = positions;
-    return std::make_shared<filters::OneEuroFilter>(options);
-  }
-  return nullptr;
-}
-
-filters::FaceNormalizeOptions normalizeOptionsFor(const markers::Calibration& calibration) {
-  using markers::Expression;
-  filters::FaceNormalizeOptions options;
-  options.control_markers = calibration.layout.control_markers;
-  for (std::size_t i = 0; i < calibration.layout.size(); ++i) {
-    filters::MarkerExpressions e;
-    const auto& n = calibration.marker(Expression::neutral, i);
-    const auto& lo = calibration.marker(Expression::min, i);
-    const auto& hi = calibration.marker(Expression::max, i);
-    e.neutral_px = {n.x, n.y};
-    e.min_px = {lo.x, lo.y};
-    e.max_px = {hi.x, hi.y};
-    options.calibration[calibration.layout.markers[i].id] = e;
-  }
-  return options;
-}
-
 std::optional<ProjectHead> estimateProjectHead(const Project& project,
                                                const ProjectSources& sources,
                                                const markers::Calibration& calibration,
@@ -76,34 +34,11 @@ std::optional<ProjectHead> estimateProjectHead(const Project& project,
                                                const Progress& progress) {
   if (sources.sensors.empty()) return std::nullopt;
   sensors::ReadOptions read;
-  read.format = sensors::sensorFormatFromString(sources.sensor_format);
+  read.format = sources.sensor_format;
   const sensors::ImuRecording recording = sensors::readSensors(sources.sensors, read);
-
-  ProjectHead step;
-  double offset_ms = static_cast<double>(project.head.offset_ms);
-  if (recording.clock_is_video) {
-    offset_ms = 0.0;  // the camera logged its own telemetry: one clock
-  } else if (project.head.sync == "auto" && audio != nullptr) {
-    sensors::SyncOptions sync;
-    sync.fallback_offset_ms = offset_ms;
-    step.sync =
-        sensors::estimateSyncOffset(recording.samples, audio->samples, audio->sample_rate_hz, sync);
-    offset_ms = step.sync->offset_ms;
-  }
-
-  sensors::HeadOptions options;
-  if (project.head.mode != "auto") options.mode = sensors::headModeFromString(project.head.mode);
-  if (!project.head.mounting.empty()) {
-    options.mounting = sensors::mountingFromString(project.head.mounting);
-  }
-  options.offset_ms = offset_ms;
-  options.fusion.gyro_delay_s = project.head.gyro_delay_ms / 1000.0;
-  options.neutral_s =
-      static_cast<double>(calibration.at(markers::Expression::neutral).time_ms) / 1000.0;
-  sensors::HeadResult result = sensors::estimateHead(recording, options, progress);
-  step.head = std::move(result.head);
-  step.summary = result.summary;
-  return step;
+  return headFromRecording(
+      recording, headOptionsFor(project.head, calibration.at(markers::Expression::neutral).time_ms),
+      headSyncFor(project.head), audio, progress);
 }
 
 std::optional<ProjectHead> estimateProjectHead(const Project& project,
@@ -114,18 +49,6 @@ std::optional<ProjectHead> estimateProjectHead(const Project& project,
 }
 
 namespace {
-
-void countTakeStates(const Clip& tracks, TakeResult& take) {
-  const std::size_t markers = tracks.channelCount() / 3;
-  for (const Frame& frame : tracks.frames()) {
-    if (frame.time_ms < take.start_ms || frame.time_ms >= take.end_ms) continue;
-    for (std::size_t m = 0; m < markers; ++m) {
-      const ValueState state = frame.states[m * 3];
-      if (state == ValueState::lost) ++take.markers_lost;
-      if (state == ValueState::interpolated) ++take.markers_filled;
-    }
-  }
-}
 
 std::string safeFileName(std::string name) {
   for (char& c : name) {
@@ -237,37 +160,14 @@ ProcessSummary processClip(const Project& project, const ClipJob& job,
   }
   progress.checkCancelled();
 
-  // Smooth, then normalize to the calibration (the thesis's order).
-  Clip chain = tracked.tracks;
-  if (auto smoothing = markerSmoothingFilter(project.filters, chain.channels())) {
-    summary.smoothing = smoothing->name();
-    chain.addFilter(smoothing);
-  } else {
-    summary.smoothing = "none";
-  }
-  chain.addFilter(std::make_shared<filters::FaceNormalizeFilter>(normalizeOptionsFor(calibration)));
-  const Clip face = chain.filter();
-
-  // Bones.
-  const rig::RigMapping mapped = rig::mapToBones(rig, face, head ? &head->head : nullptr);
-  summary.rig = mapped.summary;
-
-  // Takes.
+  // Smooth, normalize to the calibration (the thesis's order), map onto the bones, cut into takes.
+  const FaceAnimation animated = animateTracks(tracked.tracks, calibration, project.filters, rig,
+                                               head ? &head->head : nullptr);
+  summary.smoothing = animated.smoothing;
+  summary.rig = animated.mapped.summary;
   std::vector<Clip> slices;
-  slices.reserve(job.cuts.takes.size());
-  for (const Take& take : job.cuts.takes) {
-    slices.push_back(mapped.bones.slice(take.start_ms, take.end_ms));
-    if (slices.back().empty()) {
-      throw InputError(where + ": take '" + take.name + "' (" + seconds(take.start_ms) + " to " +
-                       seconds(take.end_ms) + " s) holds no video frame; widen it");
-    }
-  }
-  std::vector<animation::TakeSource> takes;
-  for (std::size_t i = 0; i < job.cuts.takes.size(); ++i) {
-    takes.push_back({job.cuts.takes[i].name, job.cuts.takes[i].start_ms, &slices[i],
-                     head ? &head->head : nullptr});
-  }
-  const animation::AnimationBuild built = animation::buildAnimation(takes);
+  const animation::AnimationBuild built = buildTakes(animated.mapped.bones, job.cuts.takes,
+                                                     head ? &head->head : nullptr, where, &slices);
 
   // Everything is computed: only now is anything written, each file atomically.
   ensureDirectory(job.out_dir);
@@ -280,7 +180,10 @@ ProcessSummary processClip(const Project& project, const ClipJob& job,
     result.start_ms = take.start_ms;
     result.end_ms = take.end_ms;
     result.samples = static_cast<std::int64_t>(slices[i].size());
-    countTakeStates(tracked.tracks, result);
+    const MarkerStateCounts counts =
+        countStates(tracked.tracks, TimeRange{take.start_ms, take.end_ms});
+    result.markers_lost = counts.lost;
+    result.markers_filled = counts.interpolated;
     if (audio) {
       ensureDirectory(job.out_dir / "takes");
       const media::AudioTrack cut = audio->cut(take.start_ms, take.end_ms);

@@ -18,6 +18,33 @@ namespace {
 constexpr const char* kFormat = "ilme-project";
 constexpr int kVersion = 1;
 
+// The project file's words, in the order of the enums' values.
+const std::vector<std::string_view> kSyncNames = {"auto", "offset"};
+const std::vector<std::string_view> kSmoothingNames = {"one-euro", "moving-average", "none"};
+constexpr sensors::HeadMode kHeadModes[] = {sensors::HeadMode::tilt, sensors::HeadMode::imu6,
+                                            sensors::HeadMode::imu9};
+constexpr sensors::SensorFormat kSensorFormats[] = {
+    sensors::SensorFormat::automatic, sensors::SensorFormat::generic_csv,
+    sensors::SensorFormat::sensor_logger, sensors::SensorFormat::phyphox,
+    sensors::SensorFormat::gpmf};
+
+// "auto", then the sensors layer's names.
+std::vector<std::string_view> headModeNames() {
+  std::vector<std::string_view> names = {headModeName(std::nullopt)};
+  for (sensors::HeadMode mode : kHeadModes) names.push_back(sensors::toString(mode));
+  return names;
+}
+
+std::vector<std::string_view> sensorFormatNames() {
+  std::vector<std::string_view> names;
+  for (sensors::SensorFormat format : kSensorFormats) names.push_back(sensors::toString(format));
+  return names;
+}
+
+QString qstring(std::string_view text) {
+  return QString::fromUtf8(text.data(), static_cast<qsizetype>(text.size()));
+}
+
 class Reader {
  public:
   Reader(const fs::path& file, QJsonObject root) : file_(file), root_(std::move(root)) {}
@@ -41,16 +68,17 @@ class Reader {
     if (!v.isString() || v.toString().isEmpty()) fail(field, "must be a file path");
     return resolve(v.toString());
   }
-  std::string choice(const QJsonObject& o, const char* key, const std::string& field,
-                     const std::vector<std::string>& allowed, const std::string& fallback) const {
+  // The index in `names` of the word a field holds (`fallback` when it is absent).
+  std::size_t choice(const QJsonObject& o, const char* key, const std::string& field,
+                     const std::vector<std::string_view>& names, std::size_t fallback) const {
     const QJsonValue v = o.value(key);
     if (v.isUndefined()) return fallback;
     const std::string value = v.toString().toStdString();
-    for (const auto& a : allowed) {
-      if (a == value) return value;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == value) return i;
     }
     std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    for (const auto& a : names) list += (list.empty() ? "" : ", ") + std::string(a);
     fail(field, "is '" + value + "'; use one of " + list);
   }
   double number(const QJsonObject& o, const char* key, const std::string& field,
@@ -86,7 +114,8 @@ ProjectSources readSources(const Reader& r, const QJsonObject& o, const std::str
     if (!v.isString()) r.fail(prefix + "sensors", "must be a list of file paths");
     sources.sensors.push_back(r.resolve(v.toString()));
   }
-  sources.sensor_format = o.value("sensor_format").toString("auto").toStdString();
+  sources.sensor_format = kSensorFormats[r.choice(o, "sensor_format", prefix + "sensor_format",
+                                                  sensorFormatNames(), 0)];
   sources.audio = r.optionalPath(o, "audio", prefix + "audio");
   return sources;
 }
@@ -120,7 +149,7 @@ QJsonObject sourcesJson(const ProjectSources& sources, const fs::path& folder) {
   QJsonArray sensors;
   for (const auto& s : sources.sensors) sensors.append(relativeTo(s, folder));
   o["sensors"] = sensors;
-  o["sensor_format"] = QString::fromStdString(sources.sensor_format);
+  o["sensor_format"] = qstring(sensors::toString(sources.sensor_format));
   if (sources.audio) o["audio"] = relativeTo(*sources.audio, folder);
   return o;
 }
@@ -158,6 +187,30 @@ CutList resolveCutsFrom(const std::optional<fs::path>& cut_list_file, const CutL
 }
 
 }  // namespace
+
+std::string_view toString(SyncMode mode) { return kSyncNames[static_cast<std::size_t>(mode)]; }
+
+std::string_view toString(Smoothing smoothing) {
+  return kSmoothingNames[static_cast<std::size_t>(smoothing)];
+}
+
+std::optional<SyncMode> syncModeFromString(std::string_view text) {
+  for (std::size_t i = 0; i < kSyncNames.size(); ++i) {
+    if (kSyncNames[i] == text) return static_cast<SyncMode>(i);
+  }
+  return std::nullopt;
+}
+
+std::optional<Smoothing> smoothingFromString(std::string_view text) {
+  for (std::size_t i = 0; i < kSmoothingNames.size(); ++i) {
+    if (kSmoothingNames[i] == text) return static_cast<Smoothing>(i);
+  }
+  return std::nullopt;
+}
+
+std::string_view headModeName(const std::optional<sensors::HeadMode>& mode) {
+  return mode ? sensors::toString(*mode) : std::string_view("auto");
+}
 
 Project loadProject(const fs::path& path) {
   QFile file(QString::fromStdString(path.string()));
@@ -213,8 +266,10 @@ Project loadProject(const fs::path& path) {
   }
 
   const QJsonObject head = root.value("head").toObject();
-  project.head.mode = r.choice(head, "mode", "head.mode", {"auto", "tilt", "imu6", "imu9"}, "auto");
-  project.head.sync = r.choice(head, "sync", "head.sync", {"auto", "offset"}, "auto");
+  if (const std::size_t mode = r.choice(head, "mode", "head.mode", headModeNames(), 0); mode > 0) {
+    project.head.mode = kHeadModes[mode - 1];  // 0 is auto
+  }
+  project.head.sync = static_cast<SyncMode>(r.choice(head, "sync", "head.sync", kSyncNames, 0));
   project.head.offset_ms = std::llround(r.number(head, "offset_ms", "head.offset_ms", 500));
   project.head.mounting = head.value("mounting").toString().toStdString();
   project.head.gyro_delay_ms = r.number(head, "gyro_delay_ms", "head.gyro_delay_ms", 0.0);
@@ -224,8 +279,9 @@ Project loadProject(const fs::path& path) {
   }
 
   const QJsonObject filters = root.value("filters").toObject();
-  project.filters.smoothing = r.choice(filters, "smoothing", "filters.smoothing",
-                                       {"one-euro", "moving-average", "none"}, "one-euro");
+  project.filters.smoothing =
+      static_cast<Smoothing>(r.choice(filters, "smoothing", "filters.smoothing", kSmoothingNames,
+                                      static_cast<std::size_t>(Smoothing::one_euro)));
   const double window =
       r.number(filters, "moving_average_window", "filters.moving_average_window", 2);
   if (window < 0 || window != std::floor(window)) {
@@ -298,12 +354,12 @@ void saveProject(const Project& project, const fs::path& path) {
     }
     root["clips"] = clips;
   }
-  root["head"] = QJsonObject{{"mode", QString::fromStdString(project.head.mode)},
-                             {"sync", QString::fromStdString(project.head.sync)},
+  root["head"] = QJsonObject{{"mode", qstring(headModeName(project.head.mode))},
+                             {"sync", qstring(toString(project.head.sync))},
                              {"offset_ms", static_cast<double>(project.head.offset_ms)},
                              {"mounting", QString::fromStdString(project.head.mounting)},
                              {"gyro_delay_ms", project.head.gyro_delay_ms}};
-  root["filters"] = QJsonObject{{"smoothing", QString::fromStdString(project.filters.smoothing)},
+  root["filters"] = QJsonObject{{"smoothing", qstring(toString(project.filters.smoothing))},
                                 {"moving_average_window", project.filters.moving_average_window},
                                 {"one_euro_min_cutoff_hz", project.filters.one_euro_min_cutoff_hz},
                                 {"one_euro_beta", project.filters.one_euro_beta}};

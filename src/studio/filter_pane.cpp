@@ -11,6 +11,7 @@
 #include <algorithm>
 
 #include "ilme/model/clip_csv.hpp"
+#include "ilme/model/track_states.hpp"
 #include "ilme/studio/plot_widget.hpp"
 #include "ilme/studio/studio_document.hpp"
 
@@ -33,7 +34,9 @@ PlotSeries seriesOf(const Clip& clip, const std::string& channel, const QString&
   return s;
 }
 
-const char* kSmoothing[] = {"one-euro", "moving-average", "none"};
+// The smoothing choices in the order of the pane's menu.
+constexpr pipeline::Smoothing kSmoothing[] = {
+    pipeline::Smoothing::one_euro, pipeline::Smoothing::moving_average, pipeline::Smoothing::none};
 
 }  // namespace
 
@@ -192,19 +195,15 @@ void FilterPane::replot() {
   plot_->setSeries(std::move(series), "px");
   // The marker's lost and filled frames, shaded.
   std::vector<PlotShade> shades;
-  const Clip& tracks = document_->tracks();
-  const std::size_t c = tracks.channels().index(name);
-  for (const Frame& frame : tracks.frames()) {
-    const ValueState state = frame.states[c];
-    if (state == ValueState::observed) continue;
-    const QColor colour =
-        state == ValueState::interpolated ? QColor(240, 160, 40, 60) : QColor(220, 60, 60, 60);
-    if (!shades.empty() && shades.back().colour == colour &&
-        document_->frameIndexAt(shades.back().end_ms) + 1 ==
-            document_->frameIndexAt(frame.time_ms)) {
-      shades.back().end_ms = frame.time_ms;
-    } else {
-      shades.push_back({frame.time_ms, frame.time_ms, colour});
+  const std::vector<std::string> markers = trackMarkers(document_->tracks().channels());
+  const auto marker =
+      std::find(markers.begin(), markers.end(), marker_->currentText().toStdString());
+  if (marker != markers.end()) {
+    const auto m = static_cast<std::size_t>(marker - markers.begin());
+    for (const StateSpan& span : markerStateSpans(document_->tracks(), m)) {
+      shades.push_back({span.start_ms, span.end_ms,
+                        span.state == ValueState::interpolated ? QColor(240, 160, 40, 60)
+                                                               : QColor(220, 60, 60, 60)});
     }
   }
   plot_->setShades(std::move(shades));

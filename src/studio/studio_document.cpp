@@ -2,13 +2,11 @@
 
 #include <algorithm>
 
-#include "ilme/animation/animation_file.hpp"
-#include "ilme/filters/face_normalize.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/model/assets.hpp"
 #include "ilme/model/clip_csv.hpp"
+#include "ilme/pipeline/animate.hpp"
 #include "ilme/pipeline/process.hpp"
-#include "ilme/rig/mapping.hpp"
 
 namespace ilme::studio {
 
@@ -292,39 +290,34 @@ void StudioDocument::setFilterSettings(const pipeline::MarkerFilterSettings& set
 }
 
 const Clip& StudioDocument::smoothedTracks() {
+  // The whole chain's when it runs; the smoothing alone without a calibration (or when the rig
+  // cannot map the face).
+  if (!animated().smoothed.empty()) return animated().smoothed;
   if (!smoothed_) {
     smoothed_ = Clip();
-    if (!tracks_.empty()) {
-      guarded([&] {
-        Clip chain = tracks_;
-        if (auto f = pipeline::markerSmoothingFilter(project_.filters, tracks_.channels())) {
-          chain.addFilter(f);
-        }
-        smoothed_ = chain.filter();
-      });
-    }
+    guarded([&] { smoothed_ = pipeline::smoothTracks(tracks_, project_.filters); });
   }
   return *smoothed_;
 }
 
-const Clip& StudioDocument::face() {
-  if (!face_) {
-    face_ = Clip();
-    if (calibration_ && !smoothedTracks().empty()) {
+const Clip& StudioDocument::face() { return animated().face; }
+
+const pipeline::FaceAnimation& StudioDocument::animated() {
+  if (!animated_) {
+    animated_ = pipeline::FaceAnimation{};
+    if (calibration_ && !tracks_.empty()) {
       guarded([&] {
-        Clip chain = smoothedTracks();
-        chain.addFilter(std::make_shared<filters::FaceNormalizeFilter>(
-            pipeline::normalizeOptionsFor(*calibration_)));
-        face_ = chain.filter();
+        animated_ = pipeline::animateTracks(tracks_, *calibration_, project_.filters, rig_,
+                                            head_.empty() ? nullptr : &head_);
       });
     }
   }
-  return *face_;
+  return *animated_;
 }
 
 void StudioDocument::setHead(const Clip& head) {
   head_ = head;
-  bones_.reset();
+  animated_.reset();
   animation_.reset();
   emit headChanged();
 }
@@ -339,7 +332,7 @@ void StudioDocument::setBoneScale(const std::string& bone, glm::dvec2 scale) {
   if (found == nullptr || found->scale == scale) return;
   found->scale = scale;
   rig_modified_ = true;
-  bones_.reset();
+  animated_.reset();
   animation_.reset();
   setModified(true);
   emit rigChanged();
@@ -355,21 +348,15 @@ void StudioDocument::saveRig() {
   rig_modified_ = false;
 }
 
-const Clip& StudioDocument::bones() {
-  if (!bones_) {
-    bones_ = Clip();
-    if (!face().empty())
-      guarded(
-          [&] { bones_ = rig::mapToBones(rig_, face(), head_.empty() ? nullptr : &head_).bones; });
-  }
-  return *bones_;
-}
+const Clip& StudioDocument::bones() { return animated().mapped.bones; }
 
 const runtime::Animation* StudioDocument::animation() {
   if (!animation_ && !bones().empty()) {
     guarded([&] {
-      animation::TakeSource take{"studio", bones().startMs(), &bones(), nullptr};
-      animation_ = animation::buildAnimation({take}).animation;
+      const pipeline::Take whole{"studio", bones().startMs(), bones().endMs() + 1};
+      animation_ = pipeline::buildTakes(bones(), {whole}, head_.empty() ? nullptr : &head_,
+                                        project_.sources.video.string())
+                       .animation;
     });
   }
   return animation_ ? &*animation_ : nullptr;
@@ -378,8 +365,7 @@ const runtime::Animation* StudioDocument::animation() {
 void StudioDocument::invalidateDerived() {
   problem_.clear();
   smoothed_.reset();
-  face_.reset();
-  bones_.reset();
+  animated_.reset();
   animation_.reset();
 }
 

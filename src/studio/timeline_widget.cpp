@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ilme/model/track_states.hpp"
 #include "ilme/studio/studio_document.hpp"
 
 namespace ilme::studio {
@@ -30,23 +31,8 @@ TimelineWidget::TimelineWidget(StudioDocument* document, QWidget* parent)
 
 void TimelineWidget::updateSpans() {
   spans_.clear();
-  const Clip& tracks = document_->tracks();
-  const std::size_t markers = tracks.channelCount() / 3;
-  for (const Frame& frame : tracks.frames()) {
-    bool lost = false;
-    bool filled = false;
-    for (std::size_t m = 0; m < markers; ++m) {
-      lost = lost || frame.states[m * 3] == ValueState::lost;
-      filled = filled || frame.states[m * 3] == ValueState::interpolated;
-    }
-    if (!lost && !filled) continue;
-    if (!spans_.empty() && spans_.back().lost == lost &&
-        document_->frameIndexAt(spans_.back().end_ms) + 1 ==
-            document_->frameIndexAt(frame.time_ms)) {
-      spans_.back().end_ms = frame.time_ms;
-    } else {
-      spans_.push_back({frame.time_ms, frame.time_ms, lost});
-    }
+  for (const StateSpan& span : anyMarkerStateSpans(document_->tracks())) {
+    spans_.push_back({span.start_ms, span.end_ms, span.state != ValueState::interpolated});
   }
   update();
 }

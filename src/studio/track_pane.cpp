@@ -12,6 +12,7 @@
 
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/model/clip_csv.hpp"
+#include "ilme/model/track_states.hpp"
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
 #include "ilme/studio/studio_document.hpp"
@@ -225,16 +226,9 @@ void TrackPane::readSettings(QTableWidgetItem* item) {
 }
 
 bool TrackPane::goToNextSpan() {
-  const Clip& tracks = document_->tracks();
-  const std::size_t markers = tracks.channelCount() / 3;
-  for (const Frame& frame : tracks.frames()) {
-    if (frame.time_ms <= document_->timeMs()) continue;
-    for (std::size_t m = 0; m < markers; ++m) {
-      if (frame.states[m * 3] != ValueState::observed) {
-        document_->setTimeMs(frame.time_ms);
-        return true;
-      }
-    }
+  if (auto span = nextSpan(anyMarkerStateSpans(document_->tracks()), document_->timeMs())) {
+    document_->setTimeMs(span->start_ms);
+    return true;
   }
   emit message("No lost or filled frame after the cursor");
   return false;
@@ -255,18 +249,11 @@ void TrackPane::showSummary() {
     return;
   }
   const std::vector<std::string> markers = trackMarkers(tracks.channels());
+  const std::vector<MarkerStateCounts> per_marker = countStatesPerMarker(tracks);
   table_->setRowCount(static_cast<int>(markers.size()));
   for (std::size_t m = 0; m < markers.size(); ++m) {
-    TrackCounts c;
-    for (const Frame& frame : tracks.frames()) {
-      const ValueState state = frame.states[m * 3];
-      c.found += state == ValueState::observed;
-      c.lost += state == ValueState::lost;
-      c.interpolated += state == ValueState::interpolated;
-    }
-    counts_.found += c.found;
-    counts_.lost += c.lost;
-    counts_.interpolated += c.interpolated;
+    const MarkerStateCounts& c = per_marker[m];
+    counts_ += c;
     const int row = static_cast<int>(m);
     table_->setItem(row, 0, new QTableWidgetItem(QString::fromStdString(markers[m])));
     table_->setItem(row, 1, new QTableWidgetItem(QString::number(c.found)));
@@ -305,7 +292,7 @@ void TrackPane::showFrame() {
         mark.x = frame.values[m * 3];
         mark.y = frame.values[m * 3 + 1];
         mark.radius_px = 6.0;
-        mark.colour = stateColour(frame.states[m * 3]);
+        mark.colour = stateColour(markerState(frame, m));
         mark.label = QString::fromStdString(markers[m]);
         marks.push_back(mark);
       }

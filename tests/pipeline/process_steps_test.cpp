@@ -24,8 +24,9 @@ Clip jitteringTracks() {
 
 TEST_CASE("the project's marker smoothing smooths positions and leaves areas alone") {
   const Clip tracks = jitteringTracks();
-  for (const char* smoothing : {"one-euro", "moving-average"}) {
-    INFO(smoothing);
+  for (pipeline::Smoothing smoothing :
+       {pipeline::Smoothing::one_euro, pipeline::Smoothing::moving_average}) {
+    INFO(pipeline::toString(smoothing));
     pipeline::MarkerFilterSettings settings;
     settings.smoothing = smoothing;
     const auto filter = pipeline::markerSmoothingFilter(settings, tracks.channels());
@@ -40,7 +41,7 @@ TEST_CASE("the project's marker smoothing smooths positions and leaves areas alo
 
 TEST_CASE("the project's smoothing 'none' is no filter") {
   pipeline::MarkerFilterSettings settings;
-  settings.smoothing = "none";
+  settings.smoothing = pipeline::Smoothing::none;
   CHECK(pipeline::markerSmoothingFilter(settings, jitteringTracks().channels()) == nullptr);
 }
 

@@ -28,10 +28,10 @@ TEST_CASE("a project file resolves its paths against its own folder") {
   CHECK(p.sources.video == dir.path() / "media" / "capture.mp4");
   REQUIRE(p.sources.sensors.size() == 1);
   CHECK(p.calibration == dir.path() / "calibration.json");
-  CHECK(p.head.mode == "imu9");
+  CHECK(p.head.mode == sensors::HeadMode::imu9);
   CHECK(p.head.offset_ms == 480);
-  CHECK(p.head.sync == "auto");
-  CHECK(p.filters.smoothing == "moving-average");
+  CHECK(p.head.sync == pipeline::SyncMode::automatic);
+  CHECK(p.filters.smoothing == pipeline::Smoothing::moving_average);
   CHECK(p.filters.moving_average_window == 3);
   REQUIRE(p.inline_cuts.takes.size() == 1);
   CHECK(p.inline_cuts.takes[0].end_ms == 3500);
@@ -85,6 +85,53 @@ TEST_CASE("a project with a bad field is refused naming the field") {
   CHECK_THROWS_WITH(loadProject(dir / "e.json"), Catch::Contains("head.gyro_delay_ms"));
   test::writeText(dir / "d.json", "{ broken");
   CHECK_THROWS_WITH(loadProject(dir / "d.json"), Catch::Contains("not valid JSON"));
+}
+
+TEST_CASE(
+    "a project's sensor format, head mode, sync and smoothing are read as words and saved back") {
+  test::TempDir dir;
+  test::writeText(dir / "a.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4","sensor_format":"phyphox"},"calibration":"c.json",
+    "head":{"mode":"tilt","sync":"offset"},"filters":{"smoothing":"none"}})");
+  const Project p = loadProject(dir / "a.json");
+  CHECK(p.sources.sensor_format == sensors::SensorFormat::phyphox);
+  CHECK(p.head.mode == sensors::HeadMode::tilt);
+  CHECK(p.head.sync == SyncMode::offset);
+  CHECK(p.filters.smoothing == Smoothing::none);
+  saveProject(p, dir / "b.json");
+  const std::string saved = test::readText(dir / "b.json");
+  CHECK(saved.find("\"sensor_format\": \"phyphox\"") != std::string::npos);
+  CHECK(saved.find("\"mode\": \"tilt\"") != std::string::npos);
+  CHECK(saved.find("\"sync\": \"offset\"") != std::string::npos);
+  CHECK(saved.find("\"smoothing\": \"none\"") != std::string::npos);
+
+  const Project back = loadProject(dir / "b.json");
+  CHECK(back.sources.sensor_format == sensors::SensorFormat::phyphox);
+  CHECK(back.head.mode == sensors::HeadMode::tilt);
+  CHECK(back.head.sync == SyncMode::offset);
+  CHECK(back.filters.smoothing == Smoothing::none);
+  test::writeText(dir / "c.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4"},"calibration":"c.json"})");
+  const Project bare = loadProject(dir / "c.json");
+  CHECK_FALSE(bare.head.mode.has_value());  // auto
+  CHECK(bare.sources.sensor_format == sensors::SensorFormat::automatic);
+  CHECK(bare.head.sync == SyncMode::automatic);
+  CHECK(bare.filters.smoothing == Smoothing::one_euro);
+  saveProject(bare, dir / "d.json");
+  CHECK(test::readText(dir / "d.json").find("\"mode\": \"auto\"") != std::string::npos);
+}
+
+TEST_CASE("a project naming an unknown sensor format or smoothing is refused naming the field") {
+  test::TempDir dir;
+  test::writeText(dir / "a.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4","sensor_format":"garmin"},"calibration":"c.json"})");
+  CHECK_THROWS_WITH(loadProject(dir / "a.json"), Catch::Contains("sources.sensor_format") &&
+                                                     Catch::Contains("'garmin'") &&
+                                                     Catch::Contains("phyphox"));
+  test::writeText(dir / "b.json", R"({"format":"ilme-project","version":1,
+    "sources":{"video":"v.mp4"},"calibration":"c.json","filters":{"smoothing":"kalman"}})");
+  CHECK_THROWS_WITH(loadProject(dir / "b.json"),
+                    Catch::Contains("filters.smoothing") && Catch::Contains("one-euro"));
 }
 
 TEST_CASE("a project's further clips load with their own sources and takes, and save back") {

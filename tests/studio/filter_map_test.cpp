@@ -49,7 +49,7 @@ TEST_CASE("editing the smoothing in the filter pane changes the curve and the pr
   pane.findChild<QComboBox*>("filterSmoothing")->setCurrentIndex(1);  // moving average
   pane.findChild<QSpinBox*>("filterWindow")->setValue(6);
   const pipeline::MarkerFilterSettings& settings = studio.window.document()->filterSettings();
-  CHECK(settings.smoothing == "moving-average");
+  CHECK(settings.smoothing == pipeline::Smoothing::moving_average);
   CHECK(settings.moving_average_window == 6);
   CHECK(studio.window.document()->isModified());
   CHECK(maxDifference(one_euro, pane.plot()->series()[1]) > 0.1);

@@ -113,7 +113,7 @@ TEST_CASE("saving writes a project that loadProject reads back equal") {
   MainWindow window;
   REQUIRE(window.openProject(capture.project));
   pipeline::MarkerFilterSettings filters = window.document()->filterSettings();
-  filters.smoothing = "moving-average";
+  filters.smoothing = pipeline::Smoothing::moving_average;
   filters.moving_average_window = 3;
   window.document()->setFilterSettings(filters);
   CHECK(window.isWindowModified());
@@ -125,7 +125,7 @@ TEST_CASE("saving writes a project that loadProject reads back equal") {
   CHECK(saved.sources.video == held.sources.video);
   CHECK(saved.calibration == held.calibration);
   CHECK(saved.rig == held.rig);
-  CHECK(saved.filters.smoothing == "moving-average");
+  CHECK(saved.filters.smoothing == pipeline::Smoothing::moving_average);
   CHECK(saved.filters.moving_average_window == 3);
   CHECK(saved.head.offset_ms == held.head.offset_ms);
 }
@@ -144,7 +144,7 @@ TEST_CASE("closing with unsaved changes asks, and Cancel keeps the project open"
   CHECK(asked == 0);
   window.show();
   pipeline::MarkerFilterSettings filters = window.document()->filterSettings();
-  filters.smoothing = "none";
+  filters.smoothing = pipeline::Smoothing::none;
   window.document()->setFilterSettings(filters);
   CHECK_FALSE(window.close());
   CHECK(asked == 1);

@@ -161,3 +161,31 @@ TEST_CASE("a project processed before opens ready to export, and another project
   CHECK(reopened.animationFile().empty());
   CHECK_FALSE(reopened.exportTakes(studio.capture.dir / "none.glb", exporter::ExportFormat::glb));
 }
+
+TEST_CASE("the studio previews the very animation Process all takes writes") {
+  test::TrackedStudio studio;
+  studio.window.headLoader()->job()->wait();
+  REQUIRE(studio.window.saveProjectAs(studio.capture.project));
+  studio.window.processAllTakes();
+  studio.window.processJob()->wait();
+  const runtime::Animation written = animation::readAnimationFile(studio.window.animationFile());
+  const runtime::Animation* previewed = studio.window.document()->animation();
+  REQUIRE(previewed != nullptr);
+  REQUIRE(written.bones.size() == previewed->bones.size());
+  const runtime::Take& take = written.takes.at(0);
+  const runtime::Take& shown = previewed->takes.at(0);
+  runtime::Pose a = runtime::makePose(written);
+  runtime::Pose b = runtime::makePose(*previewed);
+  double largest = 0.0;
+  for (std::int64_t t = take.start_ms; t < take.start_ms + 3500; t += 40) {
+    runtime::sample(take, static_cast<double>(t - take.start_ms), a);
+    runtime::sample(shown, static_cast<double>(t - shown.start_ms), b);
+    for (std::size_t i = 0; i < a.bones.size(); ++i) {
+      largest =
+          std::max<double>(largest, glm::length(a.bones[i].translation - b.bones[i].translation));
+      largest = std::max<double>(
+          largest, 1.0 - std::abs(glm::dot(a.bones[i].rotation, b.bones[i].rotation)));
+    }
+  }
+  CHECK(largest < 1e-5);
+}

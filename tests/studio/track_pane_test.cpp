@@ -59,7 +59,7 @@ TEST_CASE("calibrate then track from the panes gives the tracks CSV of ilme cali
   REQUIRE(tracked.exit_code == 0);
   CHECK(test::readText(studio_tracks) == test::readText(capture.dir / "cli-tracks.csv"));
 
-  const studio::TrackCounts counts = window.trackPane()->counts();
+  const MarkerStateCounts counts = window.trackPane()->counts();
   CHECK(counts.found + counts.lost + counts.interpolated == 90 * 12);
   CHECK(window.trackPane()->summaryText().contains("found"));
 }

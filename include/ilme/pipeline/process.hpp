@@ -10,6 +10,7 @@
 //  4. marker tracks smoothed (the project's smoothing) and normalized to the calibration
 //     (filters/face_normalize.hpp);
 //  5. mapped onto the rig's bones through ControlSticks and bone scales (rig/mapping.hpp);
+//     steps 3 to 6 are pipeline/animate.hpp's, which the studio runs too;
 //  6. cut into takes and written as one animation file, with each take's audio as a WAV that
 //     starts on the take's first sample (sample-exact).
 // Files in the output folder: NAME.ilmeanim, tracks.csv, head.csv (with sensors), takes/TAKE.wav,
@@ -31,6 +32,7 @@
 #include "ilme/markers/tracker.hpp"
 #include "ilme/media/audio_track.hpp"
 #include "ilme/model/progress.hpp"
+#include "ilme/pipeline/animate.hpp"
 #include "ilme/pipeline/project.hpp"
 #include "ilme/rig/mapping.hpp"
 #include "ilme/sensors/head.hpp"
@@ -78,22 +80,12 @@ struct ProcessSummary {
   std::size_t failedClips() const;
 };
 
-// The project's marker smoothing as a filter over the x and y channels of a tracks clip (its
-// `MARKER.x`, `MARKER.y`; areas untouched); nullptr for smoothing "none". The studio's filter pane
-// shows exactly what processProject runs.
-std::shared_ptr<const IFilter> markerSmoothingFilter(const MarkerFilterSettings& settings,
-                                                     const ChannelLayout& tracks_layout);
-
 // The head rotation of one of the project's recordings on its video's time base (step 3 above):
 // its sensor logs read, synced to the video (the tap gesture in `audio`, else the project's
-// offset; a camera's own telemetry needs none) and zeroed at the calibration's neutral time.
-// nullopt when the recording has no sensor logs. `audio` is the recording's audio (null: sync by
-// the offset only). Throws InputError naming the sensor file for an unreadable log.
-struct ProjectHead {
-  Clip head;  // yaw_deg, pitch_deg, roll_deg, qw, qx, qy, qz (sensors/head.hpp)
-  sensors::HeadSummary summary;
-  std::optional<sensors::SyncResult> sync;
-};
+// offset; a camera's own telemetry needs none) and zeroed at the calibration's neutral time
+// (pipeline/animate.hpp). nullopt when the recording has no sensor logs. `audio` is the
+// recording's audio (null: sync by the offset only). Throws InputError naming the sensor file for
+// an unreadable log.
 std::optional<ProjectHead> estimateProjectHead(const Project& project,
                                                const ProjectSources& sources,
                                                const markers::Calibration& calibration,
@@ -104,10 +96,6 @@ std::optional<ProjectHead> estimateProjectHead(const Project& project,
                                                const markers::Calibration& calibration,
                                                const media::AudioTrack* audio,
                                                const Progress& progress = {});
-
-// FaceNormalize's options from a calibration: its control marker(s) and every marker's neutral,
-// min and max positions.
-filters::FaceNormalizeOptions normalizeOptionsFor(const markers::Calibration& calibration);
 
 // Where processProject writes when ProcessOptions::output_dir is empty: the project's `output`,
 // else STEM-out beside the project file.

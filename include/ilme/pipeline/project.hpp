@@ -8,32 +8,48 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ilme/markers/tracker.hpp"
 #include "ilme/model/status.hpp"
 #include "ilme/pipeline/cut_list.hpp"
+#include "ilme/sensors/head.hpp"
+#include "ilme/sensors/readers.hpp"
 
 namespace ilme::pipeline {
+
+// The project file's words for its choices are spelled here and in sensors/ (SensorFormat,
+// HeadMode) only: every reader, writer and menu goes through these.
+enum class SyncMode { automatic, offset };  // "auto" (taps, falling back to the offset), "offset"
+enum class Smoothing { one_euro, moving_average, none };  // "one-euro", "moving-average", "none"
+std::string_view toString(SyncMode mode);
+std::string_view toString(Smoothing smoothing);
+// The inverses; nullopt for any other word.
+std::optional<SyncMode> syncModeFromString(std::string_view text);
+std::optional<Smoothing> smoothingFromString(std::string_view text);
+// A head mode as the project spells it: "auto" for nullopt (imu9 with a magnetometer, imu6 with a
+// gyroscope, else tilt), else sensors::toString.
+std::string_view headModeName(const std::optional<sensors::HeadMode>& mode);
 
 struct ProjectSources {
   std::filesystem::path video;                 // the helmet phone's video (its audio is used)
   std::vector<std::filesystem::path> sensors;  // sensor logs; empty = no head motion
-  std::string sensor_format = "auto";          // see `ilme head --help`
+  sensors::SensorFormat sensor_format = sensors::SensorFormat::automatic;  // `ilme head --help`
   std::optional<std::filesystem::path> audio;  // another audio file instead of the video's own
 };
 
 struct HeadSettings {
-  std::string mode = "auto";     // tilt | imu6 | imu9 | auto (imu9 when a magnetometer is logged)
-  std::string sync = "auto";     // auto (taps, falling back to offset_ms) | offset
+  std::optional<sensors::HeadMode> mode;  // nullopt = auto (imu9 when a magnetometer is logged)
+  SyncMode sync = SyncMode::automatic;    // taps, falling back to offset_ms; or the offset only
   std::int64_t offset_ms = 500;  // sensor log start minus video start; thesis phone: ~500 ms
   std::string mounting;          // empty = the default mounting (docs/head.md)
   double gyro_delay_ms = 0.0;    // the gyroscope lags the other sensors by this much (docs/head.md)
 };
 
 struct MarkerFilterSettings {
-  std::string smoothing = "one-euro";  // one-euro | moving-average | none (bench/smoothing_bench)
-  int moving_average_window = 2;       // samples each side (thesis: 2)
+  Smoothing smoothing = Smoothing::one_euro;  // bench/smoothing_bench compares them
+  int moving_average_window = 2;              // samples each side (thesis: 2)
   // One Euro settings for marker tracks in pixels. Measured end to end (tests/pipeline/
   // process_e2e_test.cpp, synthetic speech at 640x360): the filter's generic defaults (0.5 Hz,
   // 0.1) keep the slowest-moving channel (upper lip, vertical) at 0.93 correlation with the truth,

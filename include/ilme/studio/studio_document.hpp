@@ -30,6 +30,7 @@
 #include "ilme/markers/tracker.hpp"
 #include "ilme/media/video_source.hpp"
 #include "ilme/model/clip.hpp"
+#include "ilme/pipeline/animate.hpp"
 #include "ilme/pipeline/project.hpp"
 #include "ilme/rig/rig_profile.hpp"
 #include "ilme/runtime/animation.hpp"
@@ -181,9 +182,9 @@ class StudioDocument : public QObject {
   Clip head_;
 
   // Derived, computed on demand.
-  std::optional<Clip> smoothed_;
-  std::optional<Clip> face_;
-  std::optional<Clip> bones_;
+  const pipeline::FaceAnimation& animated();  // empty clips without tracks and calibration
+  std::optional<Clip> smoothed_;              // without a calibration
+  std::optional<pipeline::FaceAnimation> animated_;
   std::optional<runtime::Animation> animation_;
   QString problem_;
 };

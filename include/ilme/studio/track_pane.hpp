@@ -7,6 +7,8 @@
 #include <QWidget>
 #include <cstdint>
 
+#include "ilme/model/track_states.hpp"
+
 class QLabel;
 class QProgressBar;
 class QPushButton;
@@ -18,13 +20,6 @@ namespace ilme::studio {
 class BackgroundJob;
 class FrameView;
 class StudioDocument;
-
-// Per state, the marker-frames of a tracks clip.
-struct TrackCounts {
-  std::int64_t found = 0;
-  std::int64_t lost = 0;
-  std::int64_t interpolated = 0;
-};
 
 class TrackPane : public QWidget {
   Q_OBJECT
@@ -40,7 +35,7 @@ class TrackPane : public QWidget {
   BackgroundJob* job() const { return job_; }
   FrameView* frameView() const { return view_; }
   QString summaryText() const;
-  TrackCounts counts() const { return counts_; }
+  MarkerStateCounts counts() const { return counts_; }
   // The project's tracker settings, one row per setting, editable (bold: not the default).
   QTableWidget* settingsTable() const { return settings_; }
 
@@ -68,7 +63,7 @@ class TrackPane : public QWidget {
   QTableWidget* settings_ = nullptr;
   BackgroundJob* job_ = nullptr;
   bool stale_ = false;  // the cursor moved while the pane's tab was hidden
-  TrackCounts counts_;
+  MarkerStateCounts counts_;
 };
 
 }  // namespace ilme::studio
