@@ -1,9 +1,26 @@
 # Helpers shared by every layer, test and benchmark target.
 
-# Warnings for our own code (not for third-party headers, which come in as SYSTEM).
+option(ILME_WERROR "Treat compiler warnings in Ilme's own code as errors (CI turns it on)" OFF)
+
+# Warnings for our own code (not for third-party headers, which come in as SYSTEM). The flags are
+# GCC's and Clang's; other compilers get their own warning level.
 function(ilme_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
-    -Wnon-virtual-dtor -Wno-missing-field-initializers)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
+      -Wnon-virtual-dtor -Wno-missing-field-initializers)
+  elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow-uncaptured-local
+      -Wnon-virtual-dtor -Wno-missing-field-initializers)
+  elseif(MSVC)
+    target_compile_options(${target} PRIVATE /W4)
+  endif()
+  if(ILME_WERROR)
+    if(MSVC)
+      target_compile_options(${target} PRIVATE /WX)
+    else()
+      target_compile_options(${target} PRIVATE -Werror)
+    endif()
+  endif()
 endfunction()
 
 # ilme_layer(NAME DEPS dep...): the static library ilme_NAME from every .cpp in this folder.

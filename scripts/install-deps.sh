@@ -4,15 +4,17 @@
 set -euo pipefail
 
 packages=(
-  # toolchain
-  build-essential cmake ninja-build pkg-config git
+  # toolchain (dpkg-dev and file: CPack's .deb, scripts/package.sh)
+  build-essential cmake ninja-build pkg-config git dpkg-dev file
+  # fuzzing (scripts/fuzz.sh): Debian's clang 14 and libFuzzer
+  clang-14 libfuzzer-14-dev
   # libraries of the design card
-  qt6-base-dev qt6-multimedia-dev qt6-charts-dev libqt6opengl6-dev
+  qt6-base-dev qt6-multimedia-dev libqt6opengl6-dev
   libopencv-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
   libirrlicht-dev libglm-dev catch2 libgl-dev
-  # zip exports of phone sensor apps (src/sensors/zip_archive.cpp inflates with zlib)
-  zlib1g-dev
+  # zip exports of phone sensor apps (src/sensors/zip_archive.cpp)
+  libzip-dev
   # headless running and testing: X server, media tools, Qt Multimedia's GStreamer backend
   xvfb xauth ffmpeg gstreamer1.0-plugins-base gstreamer1.0-plugins-good
   # export tests: Blender imports the .glb and .bvh files (its glTF importer needs numpy)

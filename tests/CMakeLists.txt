@@ -18,7 +18,8 @@ function(ilme_test layer)
   target_include_directories(test_${layer} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(test_${layer} PRIVATE
     ILME_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    ILME_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+    ILME_ASSETS_DIR="${ILME_BUILD_ASSETS_DIR}"
+    ILME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ILME_BINARY="$<TARGET_FILE:ilme>")
   ilme_warnings(test_${layer})
   catch_discover_tests(test_${layer} TEST_PREFIX "${layer}: "

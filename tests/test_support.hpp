@@ -69,6 +69,9 @@ inline CommandRun runCommand(const std::string& command) {
 // tests/data: excerpts of real recordings, kept in the project so the suite passes on a user's
 // fresh clone (sources and licences in tests/data/README.md).
 inline std::filesystem::path testData() { return ILME_TEST_DATA_DIR; }
+// The build folder's assets (the source's layouts and rigs, and the generated default head).
 inline std::filesystem::path assets() { return ILME_ASSETS_DIR; }
+// The source tree (read only: the build and the tests never write into it).
+inline std::filesystem::path sourceDir() { return ILME_SOURCE_DIR; }
 
 }  // namespace ilme::test

@@ -8,7 +8,8 @@ foreach(layer IN LISTS ILME_LAYERS)
   endif()
 endforeach()
 target_link_libraries(ilme PRIVATE ${app_layers} Qt6::Core)
-target_compile_definitions(ilme PRIVATE ILME_VERSION="${PROJECT_VERSION}"
-  ILME_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+target_compile_definitions(ilme PRIVATE ILME_VERSION="${PROJECT_VERSION}")
+# build/ilme runs in place with the build folder's assets (cmake/IlmeAssets.cmake).
+add_dependencies(ilme ilme_assets ilme_default_head_asset)
 ilme_warnings(ilme)
 set_target_properties(ilme PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")

@@ -8,6 +8,7 @@
 #include "ilme/model/status.hpp"
 
 extern "C" {
+#include <libavutil/dict.h>
 #include <libavutil/log.h>
 }
 
@@ -61,7 +62,14 @@ FormatPtr openMediaFile(const fs::path& path) {
                      "copy it again");
   }
   AVFormatContext* raw = nullptr;
-  const int opened = avformat_open_input(&raw, name.c_str(), nullptr, nullptr);
+  // Local files only: the "file:" URL keeps a name such as "concat:a|b" a file name, and the
+  // whitelist keeps a container that refers to other resources (an HLS playlist, an ffconcat
+  // list) from making FFmpeg open a network address or any protocol but files.
+  const std::string url = "file:" + fs::absolute(path, ec).string();
+  AVDictionary* options = nullptr;
+  av_dict_set(&options, "protocol_whitelist", "file", 0);
+  const int opened = avformat_open_input(&raw, url.c_str(), nullptr, &options);
+  av_dict_free(&options);
   if (opened < 0) {
     if (looksLikeIsoMedia(path)) {
       throw InputError(name +

@@ -1,7 +1,5 @@
 #include "ilme/model/assets.hpp"
 
-#include <unistd.h>
-
 #include <cstdlib>
 #include <system_error>
 
@@ -21,22 +19,44 @@ fs::path executableDir() {
 
 }  // namespace
 
+std::vector<fs::path> assetsDirs() {
+  if (const char* env = std::getenv("ILME_ASSETS_DIR"); env != nullptr && *env != '\0') {
+    return {fs::path(env)};
+  }
+  const fs::path exe = executableDir();
+  if (exe.empty()) return {};
+  // Installed (PREFIX/bin/ilme -> PREFIX/share/ilme/assets), then a build folder: its assets/
+  // beside `ilme`, or one level up for the tests and benchmarks in build/tests and build/bench.
+  return {(exe / ".." / "share" / "ilme" / "assets").lexically_normal(), exe / "assets",
+          (exe / ".." / "assets").lexically_normal()};
+}
+
 fs::path assetsDir() {
   if (const char* env = std::getenv("ILME_ASSETS_DIR"); env != nullptr && *env != '\0') {
-    return fs::path(env);
+    return fs::path(env);  // the user's choice, taken as it is
   }
   std::error_code ec;
-  const fs::path installed = executableDir() / ".." / "share" / "ilme" / "assets";
-  if (fs::is_directory(installed, ec)) return installed.lexically_normal();
-  return fs::path(ILME_SOURCE_ASSETS_DIR);
+  for (const fs::path& dir : assetsDirs()) {
+    if (fs::is_regular_file(dir / kAssetsMarker, ec)) return dir;
+  }
+  return {};
 }
 
 fs::path assetPath(const std::string& relative) {
-  const fs::path path = assetsDir() / relative;
+  const fs::path dir = assetsDir();
+  if (dir.empty()) {
+    std::string looked;
+    for (const fs::path& d : assetsDirs()) looked += (looked.empty() ? "" : ", ") + d.string();
+    throw InputError("Ilme's assets folder (with " + std::string(kAssetsMarker) +
+                     ") is not in any of: " + looked +
+                     "; reinstall Ilme or set ILME_ASSETS_DIR to its share/ilme/assets folder");
+  }
+  const fs::path path = dir / relative;
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     throw InputError(path.string() +
-                     ": bundled asset not found; set ILME_ASSETS_DIR to Ilme's assets folder");
+                     ": bundled asset not found; reinstall Ilme or set ILME_ASSETS_DIR to its "
+                     "share/ilme/assets folder");
   }
   return path;
 }

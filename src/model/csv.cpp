@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "ilme/model/status.hpp"
@@ -67,14 +69,25 @@ CsvReader::CsvReader(fs::path path) : path_(std::move(path)) {
   if (fs::is_directory(path_, ec)) {
     throw InputError(path_.string() + ": is a folder, not a CSV file");
   }
-  in_.open(path_, std::ios::binary);
-  if (!in_) throw InputError(path_.string() + ": cannot be opened for reading");
-  if (!readRecord(header_)) throw InputError(path_.string() + ": the file is empty (no header row)");
+  auto file = std::make_unique<std::ifstream>(path_, std::ios::binary);
+  if (!*file) throw InputError(path_.string() + ": cannot be opened for reading");
+  in_ = std::move(file);
+  readHeader();
+}
+
+CsvReader::CsvReader(std::string name, std::string text)
+    : path_(std::move(name)), in_(std::make_unique<std::istringstream>(std::move(text))) {
+  readHeader();
+}
+
+void CsvReader::readHeader() {
+  if (!readRecord(header_))
+    throw InputError(path_.string() + ": the file is empty (no header row)");
   if (!header_.empty() && header_[0].rfind("\xEF\xBB\xBF", 0) == 0) header_[0].erase(0, 3);
 }
 
 bool CsvReader::readRecord(std::vector<std::string>& fields) {
-  while (std::getline(in_, line_)) {
+  while (std::getline(*in_, line_)) {
     ++line_number_;
     if (!line_.empty() && line_.back() == '\r') line_.pop_back();
     if (trimSpaces(line_).empty()) continue;

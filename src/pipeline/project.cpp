@@ -61,21 +61,28 @@ class Reader {
   [[noreturn]] void fail(const std::string& field, const std::string& message) const {
     throw InputError(file_.string() + ": \"" + field + "\" " + message);
   }
-  fs::path resolve(const QString& text) const {
-    const fs::path p(text.toStdString());
-    return p.is_absolute() ? p : (file_.parent_path() / p).lexically_normal();
+  // A path of the file, relative to its folder (or absolute).
+  fs::path resolve(const QString& text, const std::string& field) const {
+    const std::string path = text.toStdString();
+    for (const char c : path) {
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+        fail(field, "holds a NUL or another control character; give a plain file path");
+      }
+    }
+    const fs::path p(path);
+    return p.is_absolute() ? p.lexically_normal() : (file_.parent_path() / p).lexically_normal();
   }
   fs::path requiredPath(const QJsonObject& o, const char* key, const std::string& field) const {
     const QJsonValue v = o.value(key);
     if (!v.isString() || v.toString().isEmpty()) fail(field, "must be a file path");
-    return resolve(v.toString());
+    return resolve(v.toString(), field);
   }
   std::optional<fs::path> optionalPath(const QJsonObject& o, const char* key,
                                        const std::string& field) const {
     const QJsonValue v = o.value(key);
     if (v.isUndefined() || v.isNull()) return std::nullopt;
     if (!v.isString() || v.toString().isEmpty()) fail(field, "must be a file path");
-    return resolve(v.toString());
+    return resolve(v.toString(), field);
   }
   // The index in `names` of the word a field holds (`fallback` when it is absent).
   std::size_t choice(const QJsonObject& o, const char* key, const std::string& field,
@@ -122,7 +129,7 @@ ProjectSources readSources(const Reader& r, const QJsonObject& o, const std::str
   }
   for (const auto& v : sensors.toArray()) {
     if (!v.isString()) r.fail(prefix + "sensors", "must be a list of file paths");
-    sources.sensors.push_back(r.resolve(v.toString()));
+    sources.sensors.push_back(r.resolve(v.toString(), prefix + "sensors"));
   }
   sources.sensor_format = kSensorFormats[r.choice(o, "sensor_format", prefix + "sensor_format",
                                                   sensorFormatNames(), 0)];
@@ -325,8 +332,38 @@ Project loadProject(const fs::path& path) {
     r.fail("tracking", status.message());
   }
 
-  if (auto out = r.optionalPath(root, "output", "output")) project.output_dir = *out;
+  if (auto out = r.optionalPath(root, "output", "output")) {
+    if (!isInsideFolder(*out, absolute.parent_path())) {
+      r.fail("output", "is '" + out->string() + "', outside the project's folder " +
+                           absolute.parent_path().string() +
+                           "; a project writes its results only inside its folder: give a "
+                           "relative folder such as \"out\", or pass -o to ilme process");
+    }
+    project.output_dir = *out;
+  }
   return project;
+}
+
+bool isInsideFolder(const fs::path& path, const fs::path& folder) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec) return false;
+  const fs::path f = fs::weakly_canonical(fs::absolute(folder), ec);
+  if (ec) return false;
+  const fs::path rel = p.lexically_relative(f);
+  return !rel.empty() && *rel.begin() != ".." && !rel.is_absolute();
+}
+
+void requireInsideProjectFolder(const Project& project, const fs::path& path,
+                                const std::string& what) {
+  if (project.file.empty()) return;
+  const fs::path folder = project.file.parent_path();
+  if (isInsideFolder(path, folder)) return;
+  throw InputError(project.file.string() + ": the " + what + " '" + path.string() +
+                   "' is outside the project's folder " + folder.string() +
+                   "; Ilme writes a project's files only inside its folder: save the project "
+                   "(File > Save As) into a folder of your own, or copy the " +
+                   what + " beside it");
 }
 
 Status applyTrackingSettings(const TrackingSettings& settings, markers::TrackerOptions& options) {

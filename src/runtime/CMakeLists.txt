@@ -33,6 +33,9 @@ target_include_directories(ilme_runtime PUBLIC
 target_link_libraries(ilme_runtime PUBLIC glm::glm)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(ilme_runtime PRIVATE -Wall -Wextra -Wpedantic -Wshadow)
+  if(ILME_WERROR)
+    target_compile_options(ilme_runtime PRIVATE -Werror)
+  endif()
 endif()
 
 if(ILME_RUNTIME_INSTALL)

@@ -1,2 +1,2 @@
-find_package(ZLIB REQUIRED)
-ilme_layer(sensors DEPS ilme_model ilme_filters ilme_media Qt6::Core PkgConfig::FFMPEG ZLIB::ZLIB)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+ilme_layer(sensors DEPS ilme_model ilme_filters ilme_media Qt6::Core PkgConfig::FFMPEG PkgConfig::LIBZIP)

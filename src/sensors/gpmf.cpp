@@ -514,9 +514,14 @@ SensorStream magnetometer(const StreamData& s, const std::vector<double>& t_s,
 ImuRecording readGpmf(const std::filesystem::path& path) {
   const std::string name = path.string();
   AVFormatContext* fmt = nullptr;
-  if (avformat_open_input(&fmt, name.c_str(), nullptr, nullptr) < 0) {
-    throw InputError(name + ": cannot open as a video file");
-  }
+  // Local files only, as media::VideoSource opens them (src/media/ffmpeg_util.cpp).
+  std::error_code ec;
+  const std::string url = "file:" + std::filesystem::absolute(path, ec).string();
+  AVDictionary* options = nullptr;
+  av_dict_set(&options, "protocol_whitelist", "file", 0);
+  const int opened = avformat_open_input(&fmt, url.c_str(), nullptr, &options);
+  av_dict_free(&options);
+  if (opened < 0) throw InputError(name + ": cannot open as a video file");
   struct Closer {
     AVFormatContext** f;
     ~Closer() { avformat_close_input(f); }

@@ -8,8 +8,7 @@
 #include <glm/geometric.hpp>
 #include <limits>
 #include <map>
-#include <memory>
-#include <random>
+#include <optional>
 
 #include "ilme/model/atomic_file.hpp"
 #include "ilme/model/csv.hpp"
@@ -255,47 +254,23 @@ SensorStream readXyz(CsvReader& csv, const std::string& display, SensorFormat fo
   return s;
 }
 
-// A CSV to read: its real path and the name to use in messages (archive.zip/Accelerometer.csv).
+// A CSV to read: a file, or an entry of a zip archive held in memory; `display` names it in
+// messages (the file's path, or archive.zip/Accelerometer.csv).
 struct CsvSource {
   fs::path path;
   std::string display;
+  std::optional<std::string> text;  // the entry's bytes, for a zipped file
 };
 
-// Rewrites messages about a temporary extraction path to name the archive entry instead.
-std::string namedMessage(const InputError& e, const CsvSource& src) {
-  std::string m = e.what();
-  const std::string p = src.path.string();
-  if (p != src.display) {
-    for (std::size_t at = m.find(p); at != std::string::npos; at = m.find(p, at)) {
-      m.replace(at, p.size(), src.display);
-      at += src.display.size();
-    }
-  }
-  return m;
+CsvReader openCsv(const CsvSource& source) {
+  return source.text ? CsvReader(source.display, *source.text) : CsvReader(source.path);
 }
-
-[[noreturn]] void rethrowNamed(const InputError& e, const CsvSource& src) {
-  throw InputError(namedMessage(e, src));
-}
-
-struct TempFolder {
-  fs::path path;
-  TempFolder() {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("ilme-zip-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path);
-  }
-  ~TempFolder() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
 
 std::vector<CsvSource> csvFilesIn(const fs::path& dir) {
   std::vector<CsvSource> out;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (e.is_regular_file() && lower(e.path().extension().string()) == ".csv") {
-      out.push_back({e.path(), e.path().string()});
+      out.push_back({e.path(), e.path().string(), std::nullopt});
     }
   }
   std::sort(out.begin(), out.end(),
@@ -433,83 +408,79 @@ ImuRecording readPerSensorFiles(const std::vector<CsvSource>& files, bool explic
   std::optional<Metadata> metadata;
   std::optional<DeviceReference> orientation;
   for (const CsvSource& f : files) {
-    try {
-      CsvReader csv(f.path);
-      if (lower(stemOf(f.display)) == "metadata" &&
-          std::find(csv.header().begin(), csv.header().end(), "seconds_elapsed") ==
-              csv.header().end()) {
-        try {
-          metadata = readMetadata(csv, f.display, notes);
-        } catch (const InputError& e) {
-          notes.push_back(namedMessage(e, f) + "; the platform is told from the files instead");
-        }
-        continue;
+    CsvReader csv = openCsv(f);
+    if (lower(stemOf(f.display)) == "metadata" &&
+        std::find(csv.header().begin(), csv.header().end(), "seconds_elapsed") ==
+            csv.header().end()) {
+      try {
+        metadata = readMetadata(csv, f.display, notes);
+      } catch (const InputError& e) {
+        notes.push_back(std::string(e.what()) + "; the platform is told from the files instead");
       }
-      Classified c = classify(csv.header(), f.display);
-      if (options.format != SensorFormat::automatic && c.format != options.format) {
-        if (explicit_files) {
-          throw InputError(f.display + ":1: this is not a " +
-                           std::string(toString(options.format)) + " file (its header is not " +
-                           "that format's); pass --format auto or the right file");
-        }
-        continue;
-      }
-      if (c.format == SensorFormat::generic_csv || c.format == SensorFormat::automatic) {
-        if (explicit_files) {
-          throw InputError(f.display +
-                           ":1: the header is not one of a generic sensor CSV (needs a time_s, "
-                           "time_ms or time_us column), Sensor Logger or phyphox file");
-        }
-        continue;
-      }
-      if (format != SensorFormat::automatic && c.format != format) {
-        throw InputError(f.display + ": is a " + std::string(toString(c.format)) +
-                         " file but the others are " + std::string(toString(format)) +
-                         "; pass the files of one recording");
-      }
-      format = c.format;
-      if (c.kind == Kind::ignored) {
-        if (explicit_files) {
-          throw InputError(f.display +
-                           ":1: cannot tell which sensor this file holds; name it "
-                           "Accelerometer, Gyroscope, Magnetometer, Gravity or Orientation");
-        }
-        continue;
-      }
-      if (c.kind == Kind::orientation) {
-        if (orientation) {
-          throw InputError(f.display + ": a second orientation file; pass one recording at a time");
-        }
-        try {
-          orientation = readOrientation(csv, f.display, notes);
-        } catch (const InputError& e) {
-          // A broken reference never stops the estimate.
-          notes.push_back(namedMessage(e, f) +
-                          "; the phone's attitude is left out (the estimate is made without "
-                          "the cross-check)");
-        }
-        continue;
-      }
-      // The header says one sensor, the file's name another: a file given in the wrong place.
-      const auto named = kindFromName(f.display);
-      if (format == SensorFormat::phyphox && named && *named != c.kind) {
-        throw InputError(f.display + ":1: the file is named as a " + kindName(*named) +
-                         " but its header holds a " + kindName(c.kind) + " (" + csv.header()[1] +
-                         "); pass the " + kindName(*named) + " file");
-      }
-      if (streams.count(c.kind)) {
-        throw InputError(f.display + ": a second " + std::string(kindName(c.kind)) +
-                         " file; pass one recording at a time");
-      }
-      SensorStream s = readXyz(csv, f.display, format);
-      if (s.empty()) {
-        throw InputError(f.display + ": the " + std::string(kindName(c.kind)) +
-                         " file has no rows after the header; record again or remove it");
-      }
-      streams[c.kind] = std::move(s);
-    } catch (const InputError& e) {
-      rethrowNamed(e, f);
+      continue;
     }
+    Classified c = classify(csv.header(), f.display);
+    if (options.format != SensorFormat::automatic && c.format != options.format) {
+      if (explicit_files) {
+        throw InputError(f.display + ":1: this is not a " + std::string(toString(options.format)) +
+                         " file (its header is not " +
+                         "that format's); pass --format auto or the right file");
+      }
+      continue;
+    }
+    if (c.format == SensorFormat::generic_csv || c.format == SensorFormat::automatic) {
+      if (explicit_files) {
+        throw InputError(f.display +
+                         ":1: the header is not one of a generic sensor CSV (needs a time_s, "
+                         "time_ms or time_us column), Sensor Logger or phyphox file");
+      }
+      continue;
+    }
+    if (format != SensorFormat::automatic && c.format != format) {
+      throw InputError(f.display + ": is a " + std::string(toString(c.format)) +
+                       " file but the others are " + std::string(toString(format)) +
+                       "; pass the files of one recording");
+    }
+    format = c.format;
+    if (c.kind == Kind::ignored) {
+      if (explicit_files) {
+        throw InputError(f.display +
+                         ":1: cannot tell which sensor this file holds; name it "
+                         "Accelerometer, Gyroscope, Magnetometer, Gravity or Orientation");
+      }
+      continue;
+    }
+    if (c.kind == Kind::orientation) {
+      if (orientation) {
+        throw InputError(f.display + ": a second orientation file; pass one recording at a time");
+      }
+      try {
+        orientation = readOrientation(csv, f.display, notes);
+      } catch (const InputError& e) {
+        // A broken reference never stops the estimate.
+        notes.push_back(std::string(e.what()) +
+                        "; the phone's attitude is left out (the estimate is made without "
+                        "the cross-check)");
+      }
+      continue;
+    }
+    // The header says one sensor, the file's name another: a file given in the wrong place.
+    const auto named = kindFromName(f.display);
+    if (format == SensorFormat::phyphox && named && *named != c.kind) {
+      throw InputError(f.display + ":1: the file is named as a " + kindName(*named) +
+                       " but its header holds a " + kindName(c.kind) + " (" + csv.header()[1] +
+                       "); pass the " + kindName(*named) + " file");
+    }
+    if (streams.count(c.kind)) {
+      throw InputError(f.display + ": a second " + std::string(kindName(c.kind)) +
+                       " file; pass one recording at a time");
+    }
+    SensorStream s = readXyz(csv, f.display, format);
+    if (s.empty()) {
+      throw InputError(f.display + ": the " + std::string(kindName(c.kind)) +
+                       " file has no rows after the header; record again or remove it");
+    }
+    streams[c.kind] = std::move(s);
   }
   if (format == SensorFormat::automatic) {
     throw InputError(source +
@@ -746,9 +717,11 @@ std::vector<ImuSample> mergeStreams(const SensorStream& accel, const SensorStrea
   return out;
 }
 
-ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& options) {
-  throwIfInvalid(options.validate(), path.string());
-  CsvReader csv(path);
+namespace {
+
+ImuRecording readGenericCsvFrom(CsvReader& csv, const GenericCsvOptions& options) {
+  const std::string source = csv.path().string();
+  throwIfInvalid(options.validate(), source);
   std::size_t time_col = 0;
   double time_unit = options.time_unit_s;
   if (!options.time_column.empty()) {
@@ -762,7 +735,7 @@ ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& optio
       }
     }
     if (!found) {
-      throw InputError(path.string() +
+      throw InputError(source +
                        ":1: no time column (time_s, time_ms or time_us); name yours with "
                        "--map time=COLUMN");
     }
@@ -786,7 +759,7 @@ ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& optio
       csv, options.mag_columns, {{"mag_x_uT", "mag_y_uT", "mag_z_uT"}, {"mag_x", "mag_y", "mag_z"}},
       "magnetometer");
   if (!ga.found() && !gg.found()) {
-    throw InputError(path.string() +
+    throw InputError(source +
                      ":1: no accelerometer (accel_x_m_s2, accel_y_m_s2, accel_z_m_s2) or gyroscope "
                      "(gyro_x_rad_s, ...) columns; the header has: " +
                      [&] {
@@ -797,7 +770,7 @@ ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& optio
                      "; map yours with --map accel=X,Y,Z");
   }
   SensorStream accel, gyro, mag;
-  accel.source = gyro.source = mag.source = path.string();
+  accel.source = gyro.source = mag.source = source;
   std::int64_t last_t = std::numeric_limits<std::int64_t>::min();
   while (csv.next()) {
     const std::int64_t t = toUs(csv.number(time_col) * time_unit);
@@ -815,10 +788,18 @@ ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& optio
   }
   ImuRecording rec;
   rec.format = "generic-csv";
-  rec.source = path.string();
+  rec.source = source;
   checkAccelerometer(accel, true);
   finish(rec, accel, gyro, mag);
   return rec;
+}
+
+}  // namespace
+
+ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& options) {
+  throwIfInvalid(options.validate(), path.string());
+  CsvReader csv(path);
+  return readGenericCsvFrom(csv, options);
 }
 
 ImuRecording readSensors(const std::vector<fs::path>& paths, const ReadOptions& options) {
@@ -841,29 +822,26 @@ ImuRecording readSensors(const std::vector<fs::path>& paths, const ReadOptions& 
   // One folder or one zip: the per-sensor exports (or a generic CSV inside).
   std::vector<CsvSource> files;
   bool explicit_files = true;
-  TempFolder* temp = nullptr;
-  std::unique_ptr<TempFolder> temp_owner;
   if (paths.size() == 1 && fs::is_directory(first)) {
     files = csvFilesIn(first);
     explicit_files = false;
-  } else if (paths.size() == 1 && detail::looksLikeZip(first)) {
-    temp_owner = std::make_unique<TempFolder>();
-    temp = temp_owner.get();
-    int k = 0;
-    for (const auto& e : detail::readZip(first)) {
-      if (lower(fs::path(e.name).extension().string()) != ".csv") continue;
-      const fs::path out =
-          temp->path / (std::to_string(k++) + "_" + fs::path(e.name).filename().string());
-      std::ofstream(out, std::ios::binary) << e.data;
-      files.push_back({out, first.string() + "/" + e.name});
+  } else if (paths.size() == 1 &&
+             (detail::looksLikeZip(first) || lower(first.extension().string()) == ".zip")) {
+    const auto isCsv = [](const std::string& name) {
+      return lower(fs::path(name).extension().string()) == ".csv";
+    };
+    for (auto& e : detail::readZip(first, isCsv)) {
+      files.push_back({first, first.string() + "/" + e.name, std::move(e.data)});
     }
+    std::sort(files.begin(), files.end(),
+              [](const CsvSource& a, const CsvSource& b) { return a.display < b.display; });
     explicit_files = false;
   } else {
     for (const auto& p : paths) {
       if (fs::is_directory(p)) {
         throw InputError(p.string() + ": pass a folder alone, not together with files");
       }
-      files.push_back({p, p.string()});
+      files.push_back({p, p.string(), std::nullopt});
     }
   }
   if (files.empty()) throw InputError(source + ": no CSV files in it");
@@ -873,12 +851,7 @@ ImuRecording readSensors(const std::vector<fs::path>& paths, const ReadOptions& 
   if (want_generic || options.format == SensorFormat::automatic) {
     std::vector<CsvSource> generic;
     for (const auto& f : files) {
-      std::vector<std::string> header;
-      try {
-        header = CsvReader(f.path).header();
-      } catch (const InputError& e) {
-        rethrowNamed(e, f);
-      }
+      const std::vector<std::string> header = openCsv(f).header();
       if (want_generic || classify(header, f.display).format == SensorFormat::generic_csv) {
         generic.push_back(f);
       }
@@ -887,13 +860,9 @@ ImuRecording readSensors(const std::vector<fs::path>& paths, const ReadOptions& 
       if (generic.size() != 1 || files.size() != 1) {
         throw InputError(source + ": a generic sensor CSV holds all sensors; pass just one file");
       }
-      try {
-        ImuRecording rec = readGenericCsv(generic[0].path, options.generic);
-        rec.source = generic[0].display;
-        return rec;
-      } catch (const InputError& e) {
-        rethrowNamed(e, generic[0]);
-      }
+      throwIfInvalid(options.generic.validate(), generic[0].display);
+      CsvReader csv = openCsv(generic[0]);
+      return readGenericCsvFrom(csv, options.generic);
     }
   }
   return readPerSensorFiles(files, explicit_files, options, source);

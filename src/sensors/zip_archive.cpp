@@ -1,10 +1,9 @@
 #include "zip_archive.hpp"
 
-#include <zlib.h>
+#include <zip.h>
 
-#include <cstdint>
 #include <fstream>
-#include <iterator>
+#include <memory>
 
 #include "ilme/model/status.hpp"
 
@@ -12,28 +11,50 @@ namespace ilme::sensors::detail {
 
 namespace {
 
-std::uint32_t le16(const std::string& b, std::size_t at) {
-  return static_cast<std::uint8_t>(b[at]) | (static_cast<std::uint8_t>(b[at + 1]) << 8);
-}
-std::uint32_t le32(const std::string& b, std::size_t at) {
-  return le16(b, at) | (le16(b, at + 2) << 16);
+std::string errorText(int code) {
+  zip_error_t error;
+  zip_error_init_with_code(&error, code);
+  std::string text = zip_error_strerror(&error);
+  zip_error_fini(&error);
+  return text;
 }
 
-std::string inflateRaw(const std::string& in, std::size_t expected, const std::string& where) {
-  std::string out(expected, '\0');
-  z_stream z{};
-  if (inflateInit2(&z, -MAX_WBITS) != Z_OK) throw InputError(where + ": cannot start inflating");
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
-  z.avail_in = static_cast<uInt>(in.size());
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = static_cast<uInt>(out.size());
-  const int rc = inflate(&z, Z_FINISH);
-  const std::size_t produced = z.total_out;
-  inflateEnd(&z);
-  if (rc != Z_STREAM_END || produced != expected) {
-    throw InputError(where + ": the compressed data is corrupt; export the recording again");
+struct ArchiveCloser {
+  void operator()(zip_t* archive) const { zip_discard(archive); }  // read only: nothing to write
+};
+struct EntryCloser {
+  void operator()(zip_file_t* file) const { zip_fclose(file); }
+};
+
+std::string readEntry(zip_t* archive, zip_uint64_t index, const std::string& where) {
+  std::unique_ptr<zip_file_t, EntryCloser> file(zip_fopen_index(archive, index, 0));
+  if (!file) {
+    const int code = zip_error_code_zip(zip_get_error(archive));
+    std::string hint = "the archive is damaged; export the recording again";
+    if (code == ZIP_ER_ENCRNOTSUPP || code == ZIP_ER_NOPASSWD) {
+      hint = "encrypted entries are not supported; export the recording without a password";
+    } else if (code == ZIP_ER_COMPNOTSUPP) {
+      hint = "this compression method is not supported; unzip it and pass the folder instead";
+    }
+    throw InputError(where + ": cannot unpack (" + zip_strerror(archive) + "); " + hint);
   }
-  return out;
+  std::string data;
+  char buffer[64 * 1024];
+  for (;;) {
+    const zip_int64_t n = zip_fread(file.get(), buffer, sizeof(buffer));
+    if (n < 0) {
+      throw InputError(where + ": the compressed data is corrupt (" +
+                       zip_file_strerror(file.get()) + "); export the recording again");
+    }
+    if (n == 0) break;
+    if (data.size() + static_cast<std::uint64_t>(n) > kMaxZipEntryBytes) {
+      throw InputError(where + ": unpacks to more than " + std::to_string(kMaxZipEntryBytes >> 20) +
+                       " MiB, far more than a sensor log; the archive is damaged or not a "
+                       "recording");
+    }
+    data.append(buffer, static_cast<std::size_t>(n));
+  }
+  return data;
 }
 
 }  // namespace
@@ -42,69 +63,39 @@ bool looksLikeZip(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   char sig[4] = {};
   in.read(sig, 4);
-  return in.gcount() == 4 && sig[0] == 'P' && sig[1] == 'K' && sig[2] == 3 && sig[3] == 4;
+  return in.gcount() == 4 && sig[0] == 'P' && sig[1] == 'K' &&
+         ((sig[2] == 3 && sig[3] == 4) || (sig[2] == 5 && sig[3] == 6));
 }
 
-std::vector<ZipEntry> readZip(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open the archive");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+std::vector<ZipEntry> readZip(const std::filesystem::path& path,
+                              const std::function<bool(const std::string& name)>& wanted) {
   const std::string name = path.string();
-  // The end-of-central-directory record is in the last 64 KiB + 22 bytes.
-  std::size_t eocd = std::string::npos;
-  if (bytes.size() >= 22) {
-    const std::size_t lowest = bytes.size() > 65557 ? bytes.size() - 65557 : 0;
-    for (std::size_t i = bytes.size() - 22 + 1; i-- > lowest;) {
-      if (le32(bytes, i) == 0x06054b50u) {
-        eocd = i;
-        break;
-      }
-    }
+  int code = 0;
+  std::unique_ptr<zip_t, ArchiveCloser> archive(zip_open(name.c_str(), ZIP_RDONLY, &code));
+  if (!archive) {
+    throw InputError(name + ": cannot be read as a zip archive (" + errorText(code) +
+                     "); unzip it and pass the folder instead");
   }
-  if (eocd == std::string::npos) {
-    throw InputError(name +
-                     ": not a zip archive (no central directory); unzip it and pass the "
-                     "folder instead");
-  }
-  const std::uint32_t count = le16(bytes, eocd + 10);
-  std::size_t at = le32(bytes, eocd + 16);
+  const zip_int64_t count = zip_get_num_entries(archive.get(), 0);
   std::vector<ZipEntry> entries;
-  for (std::uint32_t k = 0; k < count; ++k) {
-    if (at + 46 > bytes.size() || le32(bytes, at) != 0x02014b50u) {
-      throw InputError(name + ": the zip's central directory is corrupt");
+  for (zip_int64_t i = 0; i < count; ++i) {
+    const auto index = static_cast<zip_uint64_t>(i);
+    zip_stat_t stat;
+    zip_stat_init(&stat);
+    if (zip_stat_index(archive.get(), index, 0, &stat) != 0 || !(stat.valid & ZIP_STAT_NAME)) {
+      throw InputError(name + ": entry " + std::to_string(i + 1) + " cannot be read (" +
+                       zip_strerror(archive.get()) + "); export the recording again");
     }
-    const std::uint32_t method = le16(bytes, at + 10);
-    const std::uint32_t flags = le16(bytes, at + 8);
-    const std::uint32_t packed = le32(bytes, at + 20);
-    const std::uint32_t size = le32(bytes, at + 24);
-    const std::uint32_t name_len = le16(bytes, at + 28);
-    const std::uint32_t extra_len = le16(bytes, at + 30);
-    const std::uint32_t comment_len = le16(bytes, at + 32);
-    const std::uint32_t local = le32(bytes, at + 42);
-    if (at + 46 + name_len > bytes.size()) throw InputError(name + ": corrupt zip entry");
     ZipEntry entry;
-    entry.name = bytes.substr(at + 46, name_len);
-    at += 46 + name_len + extra_len + comment_len;
-    if (entry.name.empty() || entry.name.back() == '/') continue;
+    entry.name = stat.name;
+    if (entry.name.empty() || entry.name.back() == '/' || !wanted(entry.name)) continue;
     const std::string where = name + "/" + entry.name;
-    if (flags & 1u) throw InputError(where + ": encrypted zip entries are not supported");
-    if (packed == 0xffffffffu || size == 0xffffffffu) {
-      throw InputError(where + ": zip64 archives are not supported; unzip and pass the folder");
+    if ((stat.valid & ZIP_STAT_SIZE) && stat.size > kMaxZipEntryBytes) {
+      throw InputError(where + ": unpacks to " + std::to_string(stat.size >> 20) +
+                       " MiB, far more than a sensor log; the archive is damaged or not a "
+                       "recording");
     }
-    if (local + 30 > bytes.size() || le32(bytes, local) != 0x04034b50u) {
-      throw InputError(where + ": corrupt local header in the zip");
-    }
-    const std::size_t data_at = local + 30 + le16(bytes, local + 26) + le16(bytes, local + 28);
-    if (data_at + packed > bytes.size()) throw InputError(where + ": the zip is truncated");
-    const std::string raw = bytes.substr(data_at, packed);
-    if (method == 0) {
-      entry.data = raw;
-    } else if (method == 8) {
-      entry.data = inflateRaw(raw, size, where);
-    } else {
-      throw InputError(where + ": zip compression method " + std::to_string(method) +
-                       " is not supported (only stored and deflate)");
-    }
+    entry.data = readEntry(archive.get(), index, where);
     entries.push_back(std::move(entry));
   }
   return entries;

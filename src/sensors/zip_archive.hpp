@@ -1,8 +1,10 @@
-// A minimal reader of .zip archives (stored and deflated entries, no encryption, no zip64), enough
-// for the exports of phone sensor apps. Private to src/sensors.
+// Zip archives of phone sensor apps (a Sensor Logger export), read through libzip with the
+// entries in memory. Private to src/sensors.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -13,11 +15,18 @@ struct ZipEntry {
   std::string data;  // uncompressed bytes
 };
 
-// Reads every file entry of the archive (folders are skipped). Throws InputError naming the
-// archive when it is not a zip this reader understands or an entry is corrupt.
-std::vector<ZipEntry> readZip(const std::filesystem::path& path);
+// The largest entry read, uncompressed: a sensor log of hours is far below it; a larger entry is
+// refused (a damaged size or a zip bomb), naming the entry.
+inline constexpr std::uint64_t kMaxZipEntryBytes = std::uint64_t{1} << 30;
 
-// True when the file starts with a zip local-file signature ("PK\3\4").
+// Reads the file entries of the archive whose names `wanted` accepts (folders are skipped).
+// Throws InputError naming the archive, or the archive and the entry ("rec.zip/Gyroscope.csv"),
+// when it is not a zip, an entry is encrypted, uses a method libzip cannot unpack, is corrupt
+// (its CRC does not match) or larger than kMaxZipEntryBytes.
+std::vector<ZipEntry> readZip(const std::filesystem::path& path,
+                              const std::function<bool(const std::string& name)>& wanted);
+
+// True when the file starts with a zip signature ("PK\3\4", or "PK\5\6" for an empty archive).
 bool looksLikeZip(const std::filesystem::path& path);
 
 }  // namespace ilme::sensors::detail

@@ -5,7 +5,9 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QTimer>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 
@@ -27,6 +29,16 @@ struct StudioArguments {
   bool help = false;
   std::string error;  // a usage error, empty when the arguments are fine
 };
+
+// A file the studio opens as a video rather than a project, by its extension.
+bool isVideoFile(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* video : {".mp4", ".mov", ".m4v", ".mkv", ".webm", ".avi", ".3gp"}) {
+    if (ext == video) return true;
+  }
+  return false;
+}
 
 StudioArguments parseArguments(int argc, char** argv) {
   StudioArguments a;
@@ -59,8 +71,9 @@ StudioArguments parseArguments(int argc, char** argv) {
       } catch (const std::exception&) {
         a.error = "--time '" + text + "' must be a number of seconds";
       }
-    } else if (!arg.empty() && arg[0] != '-' && a.project.empty()) {
-      a.project = arg;  // `ilme studio shoot.json`
+    } else if (!arg.empty() && arg[0] != '-' && a.project.empty() && a.video.empty()) {
+      // `ilme studio shoot.json`, or a video (the desktop's "Open with"): a new project on it.
+      (isVideoFile(arg) ? a.video : a.project) = arg;
     } else {
       a.error = "unknown option '" + arg + "'";
     }
@@ -72,12 +85,13 @@ StudioArguments parseArguments(int argc, char** argv) {
 }  // namespace
 
 std::string studioUsage() {
-  return "Usage: ilme studio [PROJECT.json] [OPTIONS]\n\n"
+  return "Usage: ilme studio [PROJECT.json | VIDEO] [OPTIONS]\n\n"
          "Opens the studio: calibrate, track, filter and map a capture, and preview the animated\n"
          "head against the audio (docs/studio.md). 'ilme' without a command does the same.\n\n"
          "Options:\n"
          "  --project FILE     open this project (the same as giving PROJECT.json)\n"
-         "  --video FILE       start a new project on this video\n"
+         "  --video FILE       start a new project on this video (the same as giving a .mp4,\n"
+         "                     .mov, .m4v, .mkv, .webm, .avi or .3gp file)\n"
          "  --tab NAME         show this pane first: calibrate, track, filter or map\n"
          "  --time S           put the cursor at S seconds\n"
          "  --screenshot FILE  save the window as a PNG once shown, then quit\n"

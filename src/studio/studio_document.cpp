@@ -163,7 +163,12 @@ void StudioDocument::saveAs(const fs::path& path) {
   // Files the studio has not written yet follow the project to its new folder.
   if (!fs::exists(project.calibration)) project.calibration = folder / "calibration.json";
   if (rig_modified_ && project.rig.empty()) project.rig = folder / "rig.json";
-  if (rig_modified_) rig::writeRigProfile(rig_, project.rig);
+  if (rig_modified_) {
+    pipeline::Project saved = project;
+    saved.file = target;
+    pipeline::requireInsideProjectFolder(saved, project.rig, "rig profile");
+    rig::writeRigProfile(rig_, project.rig);
+  }
   pipeline::saveProject(project, target);
   project.file = target;
   if (project.name.empty()) project.name = target.stem().string();
@@ -238,6 +243,8 @@ void StudioDocument::setDetectorOptions(const markers::DetectorOptions& options)
 }
 
 void StudioDocument::setCalibration(const markers::Calibration& calibration) {
+  pipeline::requireInsideProjectFolder(project_, project_.calibration, "calibration");
+  pipeline::requireInsideProjectFolder(project_, tracksPath(), "tracks file");
   markers::writeCalibration(calibration, project_.calibration);
   calibration_ = calibration;
   for (markers::Expression e : markers::kExpressions) {
@@ -261,6 +268,7 @@ fs::path StudioDocument::tracksPath() const {
 }
 
 void StudioDocument::setTracks(const Clip& tracks, const markers::TrackSummary& summary) {
+  pipeline::requireInsideProjectFolder(project_, tracksPath(), "tracks file");
   writeTracksCsv(tracks, tracksPath());
   tracks_ = tracks;
   track_summary_ = summary;

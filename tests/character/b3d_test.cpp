@@ -165,7 +165,7 @@ TEST_CASE("writing a b3d file is atomic and leaves the file whole") {
   CHECK_THROWS_AS(writeB3d(head, dir / "no-such-dir" / "head.b3d"), ilme::InputError);
 }
 
-TEST_CASE("the build generates assets/models/default_head.b3d from the code") {
+TEST_CASE("the build generates the default head's b3d from the code into its assets folder") {
   const auto path = ilme::test::assets() / "models" / "default_head.b3d";
   REQUIRE(std::filesystem::exists(path));
   const std::string text = ilme::test::readText(path);

@@ -13,8 +13,6 @@
 
 namespace ilme::test {
 
-inline std::filesystem::path sourceDir() { return assets().parent_path(); }
-
 // A take of `samples` samples every `step_ms`: the jaw opens to `jaw_max_deg` and closes (sine),
 // the neck turns (yaw 10 sin), the left mouth corner moves up, the upper lip forward.
 inline exporter::TakeTracks syntheticTake(const std::string& name, int samples = 26,

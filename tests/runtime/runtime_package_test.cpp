@@ -7,7 +7,7 @@
 
 namespace {
 
-std::filesystem::path sourceRoot() { return ilme::test::assets().parent_path(); }
+std::filesystem::path sourceRoot() { return ilme::test::sourceDir(); }
 
 std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
 

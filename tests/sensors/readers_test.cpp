@@ -11,6 +11,7 @@
 #include "ilme/model/status.hpp"
 #include "ilme/sensors/head.hpp"
 #include "test_support.hpp"
+#include "zip_fixture.hpp"
 
 using namespace ilme;
 using namespace ilme::sensors;
@@ -27,31 +28,6 @@ std::string errorOf(const std::vector<std::filesystem::path>& paths, const ReadO
     return e.what();
   }
   return "";
-}
-
-// A zip with stored (uncompressed) entries, written by hand (the reader ignores the CRC).
-void writeStoredZip(const std::filesystem::path& path,
-                    const std::vector<std::pair<std::string, std::string>>& entries) {
-  std::string out, central;
-  auto u16 = [](std::string& s, unsigned v) { s += char(v & 0xff), s += char((v >> 8) & 0xff); };
-  auto u32 = [&](std::string& s, std::uint32_t v) { u16(s, v & 0xffff), u16(s, v >> 16); };
-  for (const auto& [name, data] : entries) {
-    const auto offset = static_cast<std::uint32_t>(out.size());
-    u32(out, 0x04034b50), u16(out, 20), u16(out, 0), u16(out, 0), u16(out, 0), u16(out, 0);
-    u32(out, 0), u32(out, data.size()), u32(out, data.size()), u16(out, name.size()), u16(out, 0);
-    out += name + data;
-    u32(central, 0x02014b50), u16(central, 20), u16(central, 20), u16(central, 0);
-    u16(central, 0), u16(central, 0), u16(central, 0), u32(central, 0);
-    u32(central, data.size()), u32(central, data.size()), u16(central, name.size());
-    u16(central, 0), u16(central, 0), u16(central, 0), u16(central, 0), u32(central, 0);
-    u32(central, offset);
-    central += name;
-  }
-  const auto cd_offset = static_cast<std::uint32_t>(out.size());
-  out += central;
-  u32(out, 0x06054b50), u16(out, 0), u16(out, 0), u16(out, entries.size());
-  u16(out, entries.size()), u32(out, central.size()), u32(out, cd_offset), u16(out, 0);
-  writeText(path, out);
 }
 
 // Sensor Logger's layout: time (ns), seconds_elapsed, then z, y, x.
@@ -154,7 +130,7 @@ TEST_CASE("Sensor Logger folder adds gravity back and merges sensors of differen
 
 TEST_CASE("Sensor Logger zip reads the same as its folder") {
   TempDir dir;
-  writeStoredZip(dir / "export.zip", {{"rec/Accelerometer.csv", loggerCsv(0, 0, 0.2, 60, 100)},
+  test::writeZip(dir / "export.zip", {{"rec/Accelerometer.csv", loggerCsv(0, 0, 0.2, 60, 100)},
                                       {"rec/Gravity.csv", loggerCsv(0, 0, 9.8, 60, 100)},
                                       {"rec/Gyroscope.csv", loggerCsv(0, 0.1, 0, 60, 100)}});
   const ImuRecording r = readSensors({dir / "export.zip"});

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <istream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,6 +22,9 @@ class CsvReader {
   // Opens the file and reads its header row. Throws InputError if it is missing, unreadable or
   // empty.
   explicit CsvReader(std::filesystem::path path);
+  // Reads CSV text held in memory (an entry of a zip archive); `name` stands for the file in
+  // messages ("recording.zip/Accelerometer.csv"). Throws InputError if the text has no header.
+  CsvReader(std::string name, std::string text);
 
   const std::filesystem::path& path() const { return path_; }
   const std::vector<std::string>& header() const { return header_; }
@@ -51,8 +56,10 @@ class CsvReader {
  private:
   bool readRecord(std::vector<std::string>& fields);
 
+  void readHeader();
+
   std::filesystem::path path_;
-  std::ifstream in_;
+  std::unique_ptr<std::istream> in_;
   std::vector<std::string> header_;
   std::vector<std::string> fields_;
   std::string line_;

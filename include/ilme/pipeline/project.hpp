@@ -92,8 +92,20 @@ struct Project {
   std::vector<ProjectClip> clips;    // the shoot's further clips (`clips` in the file)
 };
 
-// Reads and checks a project; throws InputError naming the file and the field.
+// Reads and checks a project; throws InputError naming the file and the field. A project file is
+// untrusted (it may come with someone else's footage): its paths are resolved against its folder,
+// a path with a NUL or another control character is refused, and `output` must be inside the
+// project's folder (ilme process -o writes anywhere the user chooses).
 Project loadProject(const std::filesystem::path& path);
+
+// True when `path` is `folder` itself or inside it, comparing the absolute paths with symbolic
+// links of their existing parts resolved (a link inside the folder to elsewhere is outside).
+bool isInsideFolder(const std::filesystem::path& path, const std::filesystem::path& folder);
+// Files Ilme writes for a project (the studio's calibration, tracks and rig) stay inside the
+// project's folder. Throws InputError naming `what`, the path and the folder otherwise; a project
+// not saved yet (no file) writes anywhere.
+void requireInsideProjectFolder(const Project& project, const std::filesystem::path& path,
+                                const std::string& what);
 // The project's takes: the cut list file (EDL timecodes at `video_fps`) or the inline takes; with
 // neither, one take "full" spanning the whole video.
 CutList resolveCuts(const Project& project, double video_fps, std::int64_t video_duration_ms);

@@ -1,0 +1,31 @@
+# libFuzzer targets, one per reader of user files (scripts/fuzz.sh runs them; fuzz/README.md).
+# Built only with -DILME_FUZZ=ON under Clang: everything is instrumented with ASan and UBSan
+# (top-level CMakeLists.txt), and each target links libFuzzer's main.
+function(ilme_fuzz_target name)
+  cmake_parse_arguments(F "" "" "DEPS" ${ARGN})
+  add_executable(fuzz_${name} "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp")
+  target_link_libraries(fuzz_${name} PRIVATE ${F_DEPS})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  ilme_warnings(fuzz_${name})
+  set_property(GLOBAL APPEND PROPERTY ILME_FUZZ_TARGETS fuzz_${name})
+endfunction()
+
+ilme_fuzz_target(tracks_csv DEPS ilme_model)
+ilme_fuzz_target(detections_csv DEPS ilme_markers)
+ilme_fuzz_target(head_csv DEPS ilme_sensors)
+ilme_fuzz_target(sensor_csv DEPS ilme_sensors)
+ilme_fuzz_target(sensor_folder DEPS ilme_sensors)
+ilme_fuzz_target(sensor_zip DEPS ilme_sensors)
+ilme_fuzz_target(gpmf DEPS ilme_sensors)
+ilme_fuzz_target(cut_list_csv DEPS ilme_pipeline)
+ilme_fuzz_target(cut_list_edl DEPS ilme_pipeline)
+ilme_fuzz_target(project DEPS ilme_pipeline)
+ilme_fuzz_target(calibration DEPS ilme_markers)
+ilme_fuzz_target(layout DEPS ilme_markers)
+ilme_fuzz_target(rig_profile DEPS ilme_rig ilme_markers)
+ilme_fuzz_target(animation_file DEPS ilme_animation)
+ilme_fuzz_target(runtime_animation DEPS ilme_runtime)
+ilme_fuzz_target(video_probe DEPS ilme_media)
+
+get_property(ilme_fuzz_targets GLOBAL PROPERTY ILME_FUZZ_TARGETS)
+add_custom_target(ilme_fuzz DEPENDS ${ilme_fuzz_targets} ilme_assets)
