@@ -1,6 +1,7 @@
 #include "ilme/pipeline/cut_list.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -51,6 +52,22 @@ double parseSeconds(const std::string& text, const std::string& where, const cha
   return value;
 }
 
+// True if the text holds an EDL timecode "hh:mm:ss:ff" (or ';' before the frames, drop frame).
+// A plain scan: std::regex_search over a whole file is slow and recursive on long input.
+bool containsTimecode(const std::string& text) {
+  const auto digits = [&](std::size_t at) {
+    return std::isdigit(static_cast<unsigned char>(text[at])) &&
+           std::isdigit(static_cast<unsigned char>(text[at + 1]));
+  };
+  for (std::size_t i = 0; i + 11 <= text.size(); ++i) {
+    if (digits(i) && text[i + 2] == ':' && digits(i + 3) && text[i + 5] == ':' && digits(i + 6) &&
+        (text[i + 8] == ':' || text[i + 8] == ';') && digits(i + 9)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 void CutList::validate(const std::string& source) const {
@@ -82,9 +99,8 @@ void CutList::validate(const std::string& source) const {
 void CutList::checkWithin(std::int64_t video_duration_ms, const std::string& source) const {
   for (const Take& take : takes) {
     if (take.end_ms > video_duration_ms) {
-      throw InputError(source + ": take '" + take.name + "' ends at " +
-                       formatSeconds(take.end_ms) + ", after the end of the video (" +
-                       formatSeconds(video_duration_ms) + ")");
+      throw InputError(source + ": take '" + take.name + "' ends at " + formatSeconds(take.end_ms) +
+                       ", after the end of the video (" + formatSeconds(video_duration_ms) + ")");
     }
   }
 }
@@ -128,7 +144,8 @@ std::int64_t timecodeToMs(const std::string& timecode, double fps, const std::st
   if (!std::regex_match(timecode, m, pattern)) {
     throw InputError(where + "'" + timecode + "' is not a timecode HH:MM:SS:FF");
   }
-  if (!(fps > 0)) throw InputError(where + "the video's frame rate is unknown; EDL timecodes need it");
+  if (!(fps > 0))
+    throw InputError(where + "the video's frame rate is unknown; EDL timecodes need it");
   const int hours = std::stoi(m[1]), minutes = std::stoi(m[2]), seconds = std::stoi(m[3]);
   const int frames = std::stoi(m[5]);
   const bool drop_frame = m[4] == ";" || m[4] == ",";
@@ -198,8 +215,7 @@ CutList parseEdl(const std::string& text, double video_fps, const std::string& s
 CutList readCutList(const std::filesystem::path& path, double video_fps) {
   const std::string text = readAll(path);
   const std::string source = path.string();
-  const bool looks_like_edl = text.find("TITLE:") != std::string::npos ||
-                              std::regex_search(text, std::regex(R"(\d\d:\d\d:\d\d[:;]\d\d)"));
+  const bool looks_like_edl = text.find("TITLE:") != std::string::npos || containsTimecode(text);
   if (looks_like_edl) return parseEdl(text, video_fps, source);
   return parseCutListCsv(text, source);
 }

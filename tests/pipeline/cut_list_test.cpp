@@ -1,6 +1,7 @@
+#include "ilme/pipeline/cut_list.hpp"
+
 #include <catch2/catch.hpp>
 
-#include "ilme/pipeline/cut_list.hpp"
 #include "test_support.hpp"
 
 using namespace ilme;
@@ -83,5 +84,12 @@ TEST_CASE("readCutList tells an EDL from a CSV by its content and names a missin
   test::writeText(dir / "cuts.edl",
                   "TITLE: X\n001  AX V C 00:00:00:00 00:00:01:00 00:00:00:00 00:00:01:00\n");
   CHECK(readCutList(dir / "cuts.edl", 30).takes[0].name == "event_001");
+  // No TITLE line: its drop-frame timecodes still make it an EDL; a CSV with times in seconds
+  // and colons elsewhere stays a CSV.
+  test::writeText(dir / "untitled.edl",
+                  "001  AX V C 00:00:00;00 00:00:02;00 00:00:00;00 00:00:02;00\n");
+  CHECK(readCutList(dir / "untitled.edl", 30).takes[0].end_ms == 2000);
+  test::writeText(dir / "notes.csv", "name,start,end\n\"take 12:30:00\",0,1\n");
+  CHECK(readCutList(dir / "notes.csv", 30).takes[0].name == "take 12:30:00");
   CHECK_THROWS_WITH(readCutList(dir / "none.csv", 30), Catch::Contains("none.csv: no such"));
 }
