@@ -12,6 +12,7 @@ endfunction()
 
 ilme_fuzz_target(tracks_csv DEPS ilme_model)
 ilme_fuzz_target(detections_csv DEPS ilme_markers)
+ilme_fuzz_target(corrections_csv DEPS ilme_markers)
 ilme_fuzz_target(head_csv DEPS ilme_sensors)
 ilme_fuzz_target(sensor_csv DEPS ilme_sensors)
 ilme_fuzz_target(sensor_folder DEPS ilme_sensors)

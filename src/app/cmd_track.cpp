@@ -5,6 +5,8 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "ilme/markers/calibrate_video.hpp"
+#include "ilme/markers/corrections.hpp"
+#include "ilme/media/video_source.hpp"
 #include "ilme/model/clip_csv.hpp"
 
 namespace ilme::app {
@@ -34,6 +36,11 @@ int runTrack(const QStringList& args) {
                     "a tracker setting, NAME=VALUE, repeatable (max_area_ratio, min_luma_ratio, "
                     "lost_cost, envelope_margin_face, ...; docs/tracking.md \"Tuning\")",
                     "NAME=VALUE"});
+  parser.addOption(
+      {"corrections",
+       "corrections CSV (frame,marker,x,y,state; docs/formats.md): those marker-frames "
+       "exactly as given, re-tracked from each until the track rejoins",
+       "FILE"});
   parser.addOption({"no-gap-fill", "leave lost spans `lost` instead of interpolating them"});
   parser.addOption(
       {"max-gap", "longest lost span to interpolate, seconds (default 0 = any)", "S", "0"});
@@ -74,11 +81,24 @@ int runTrack(const QStringList& args) {
     const std::filesystem::path calibration_file = optionPath(parser, "calibration");
     const std::filesystem::path output = optionPath(parser, "output");
     const markers::Calibration calibration = markers::readCalibration(calibration_file);
+    markers::Corrections corrections;
+    if (parser.isSet("corrections")) {
+      // Every frame of the video may be corrected: its frame count bounds the file's frames.
+      const std::int64_t frame_count =
+          static_cast<std::int64_t>(media::VideoSource(video).frameTimesMs().size());
+      corrections = markers::readCorrectionsCsv(optionPath(parser, "corrections"),
+                                                calibration.layout, frame_count);
+    }
     ProgressLine line("ilme track");
-    const markers::TrackVideoResult result = markers::trackVideo(
-        video, calibration, options, line.progress(), calibration_file.string());
+    const markers::CorrectedTrackResult corrected = markers::trackVideoCorrected(
+        video, calibration, options, corrections, line.progress(), calibration_file.string());
+    const markers::TrackVideoResult& result = corrected.tracked;
     writeTracksCsv(result.tracks, output);
     line.finish();
+    if (parser.isSet("corrections")) {
+      say("corrections: " + corrected.corrections.brief());
+      for (const std::string& unfit : corrected.corrections.unfit) say("  left out: " + unfit);
+    }
     say("track: " + result.summary.brief());
     std::string per_marker = result.summary.perMarker();
     if (!per_marker.empty() && per_marker.back() == '\n') per_marker.pop_back();

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <stdexcept>
+#include <string>
 
 #include "ilme/markers/assignment.hpp"
 #include "ilme/model/clip_csv.hpp"
@@ -213,6 +215,41 @@ void Tracker::reset() {
   const std::vector<MarkerTrackCounts> markers = summary_.markers;
   summary_ = TrackSummary{};
   summary_.markers = markers;
+}
+
+void Tracker::restartFrom(const std::vector<MarkerObservation>& observations) {
+  if (observations.size() != state_.size()) {
+    throw std::invalid_argument("Tracker::restartFrom: " + std::to_string(observations.size()) +
+                                " observations for " + std::to_string(state_.size()) + " markers");
+  }
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    MarkerState& s = state_[i];
+    const MarkerObservation& o = observations[i];
+    s.position = {o.x, o.y};
+    s.velocity = {};
+    if (o.area_px2 > 0.0) s.area_px2 = o.area_px2;
+    s.found = o.found;
+    s.frames_lost = o.found ? 0 : 1;
+    current_[i] = o;
+  }
+  started_ = true;
+  updateFaceMotion();
+  const Similarity2d back = face_motion_.inverse();
+  for (auto& s : state_) {
+    if (s.found) s.face_relative = back.apply(s.position);
+  }
+}
+
+void Tracker::place(std::size_t marker, const MarkerObservation& observation) {
+  std::vector<MarkerObservation> all = current_;
+  all.at(marker) = observation;
+  // Velocities of the other markers survive a placement: only the placed one starts afresh.
+  std::vector<Point2d> velocities;
+  for (const auto& s : state_) velocities.push_back(s.velocity);
+  restartFrom(all);
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    if (i != marker && state_[i].found) state_[i].velocity = velocities[i];
+  }
 }
 
 const std::vector<MarkerObservation>& Tracker::update(const FrameCandidates& frame) {

@@ -6,6 +6,7 @@
 #include "ilme/animation/animation_file.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/calibration.hpp"
+#include "ilme/markers/corrections.hpp"
 #include "ilme/media/audio_track.hpp"
 #include "ilme/media/video_source.hpp"
 #include "ilme/model/assets.hpp"
@@ -83,6 +84,10 @@ std::vector<std::string> ProcessSummary::lines() const {
     out.push_back("failed: " + error);
     return out;
   }
+  if (corrections) {
+    out.push_back("corrections: " + corrections->brief());
+    for (const std::string& unfit : corrections->unfit) out.push_back("  left out: " + unfit);
+  }
   out.push_back("tracks: " + tracking.brief());
   out.push_back("smoothing: " + smoothing);
   if (sync) out.push_back("sync: " + sync->brief());
@@ -114,7 +119,17 @@ struct ClipJob {
   fs::path out_dir;
   std::string stem;  // the animation file's name
   std::optional<fs::path> detections;
+  markers::Corrections corrections;  // read up front: a bad file fails before any work
 };
+
+// The clip's corrections file, checked against the layout and the video's frame count.
+markers::Corrections readClipCorrections(const ProjectSources& sources,
+                                         const markers::Calibration& calibration) {
+  if (!sources.corrections) return {};
+  const auto frame_count =
+      static_cast<std::int64_t>(media::VideoSource(sources.video).frameTimesMs().size());
+  return markers::readCorrectionsCsv(*sources.corrections, calibration.layout, frame_count);
+}
 
 // Labels a clip's progress with its name, so a batch says which clip is being worked on.
 Progress clipProgress(const Progress& outer, const std::string& name) {
@@ -144,8 +159,10 @@ ProcessSummary processClip(const Project& project, const ClipJob& job,
   track.threads = options.threads;
   track.detections = job.detections;
   throwIfInvalid(applyTrackingSettings(project.tracking, track.tracker), where);
-  markers::TrackVideoResult tracked = markers::trackVideo(sources.video, calibration, track,
-                                                          progress, project.calibration.string());
+  markers::CorrectedTrackResult corrected = markers::trackVideoCorrected(
+      sources.video, calibration, track, job.corrections, progress, project.calibration.string());
+  markers::TrackVideoResult& tracked = corrected.tracked;
+  if (sources.corrections) summary.corrections = corrected.corrections;
   summary.tracking = tracked.summary;
   progress.checkCancelled();
 
@@ -249,6 +266,7 @@ ProcessSummary processProject(const Project& project, const ProcessOptions& opti
     own.out_dir = out_dir;
     own.stem = animationStem(project);
     own.detections = options.detections;
+    own.corrections = readClipCorrections(project.sources, calibration);
     jobs.push_back(std::move(own));
   }
   for (const ProjectClip& clip : project.clips) {
@@ -262,6 +280,7 @@ ProcessSummary processProject(const Project& project, const ProcessOptions& opti
                            job.video.nominal_fps, job.video.duration_ms);
     job.out_dir = out_dir / "clips" / safeFileName(clip.name);
     job.stem = clip.name;
+    job.corrections = readClipCorrections(clip.sources, calibration);
     jobs.push_back(std::move(job));
   }
 

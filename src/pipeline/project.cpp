@@ -136,6 +136,7 @@ ProjectSources readSources(const Reader& r, const QJsonObject& o, const std::str
   sources.sensor_platform =
       kPlatforms[r.choice(o, "sensor_platform", prefix + "sensor_platform", platformNames(), 0)];
   sources.audio = r.optionalPath(o, "audio", prefix + "audio");
+  sources.corrections = r.optionalPath(o, "corrections", prefix + "corrections");
   return sources;
 }
 
@@ -171,6 +172,7 @@ QJsonObject sourcesJson(const ProjectSources& sources, const fs::path& folder) {
   o["sensor_format"] = qstring(sensors::toString(sources.sensor_format));
   o["sensor_platform"] = qstring(sensors::toString(sources.sensor_platform));
   if (sources.audio) o["audio"] = relativeTo(*sources.audio, folder);
+  if (sources.corrections) o["corrections"] = relativeTo(*sources.corrections, folder);
   return o;
 }
 

@@ -120,3 +120,54 @@ TEST_CASE(
   CHECK(run("calibrate " + video + " --min 1 --max 2 -o x.json", &out) == 2);
   CHECK_THAT(out, Catch::Contains("--neutral"));
 }
+
+TEST_CASE("ilme track --corrections honours each correction and changes nothing far from it") {
+  test::TempDir dir;
+  const std::string capture = (dir / "c").string();
+  REQUIRE(run("synth -o " + capture +
+              " --seed 3 --duration 4 --size 640x360 --no-audio --no-sensors") == 0);
+  const std::string video = capture + "/capture.mp4";
+  const std::string calibration = (dir / "c.json").string();
+  std::string out;
+  REQUIRE(run("calibrate " + video + calibrationTimes(dir / "c/truth/capture.json") + " -o " +
+                  calibration,
+              &out) == 0);
+  REQUIRE(run("track " + video + " --calibration " + calibration + " --no-gap-fill -o " +
+                  (dir / "plain.csv").string(),
+              &out) == 0);
+  const Clip truth = readTracksCsv(dir / "c/truth/markers.csv");
+  const std::size_t lx = *truth.channels().find("lip_lower.x");
+  const std::size_t cx = *truth.channels().find("chin.x");
+  REQUIRE(truth[40].states[lx] == ValueState::observed);
+  // The lower lip 2 px right of its true place on frame 40 (a deliberate, visible change), the
+  // chin hidden on frame 60.
+  const double x40 = truth[40].values[lx] + 2.0, y40 = truth[40].values[lx + 1];
+  test::writeText(dir / "corrections.csv", "frame,marker,x,y,state\n40,lip_lower," +
+                                               std::to_string(x40) + "," + std::to_string(y40) +
+                                               ",found\n60,chin,,,hidden\n");
+  REQUIRE(run("track " + video + " --calibration " + calibration + " --no-gap-fill --corrections " +
+                  (dir / "corrections.csv").string() + " -o " + (dir / "fixed.csv").string(),
+              &out) == 0);
+  CHECK_THAT(out, Catch::Contains("corrections: 2 corrections applied"));
+  const Clip plain = readTracksCsv(dir / "plain.csv");
+  const Clip fixed = readTracksCsv(dir / "fixed.csv");
+  REQUIRE(fixed.size() == plain.size());
+  CHECK(fixed[40].values[lx] == Approx(x40).margin(1e-3));
+  CHECK(fixed[40].values[lx + 1] == Approx(y40).margin(1e-3));
+  CHECK(fixed[60].states[cx] == ValueState::lost);
+  // The re-track rejoins within a few frames: a second away, every value is as before.
+  for (std::size_t f = 0; f < plain.size(); ++f) {
+    if (f > 10 && f < 100) continue;
+    INFO("frame " << f);
+    CHECK(fixed[f].values == plain[f].values);
+  }
+
+  // A corrections file naming a marker the layout does not have: exit 1, the file and its line
+  // named, nothing written.
+  test::writeText(dir / "bad.csv", "frame,marker,x,y,state\n40,nose_tip,1,2,found\n");
+  CHECK(run("track " + video + " --calibration " + calibration + " --corrections " +
+                (dir / "bad.csv").string() + " -o " + (dir / "bad-tracks.csv").string(),
+            &out) == 1);
+  CHECK_THAT(out, Catch::Contains("bad.csv:2") && Catch::Contains("nose_tip"));
+  CHECK_FALSE(std::filesystem::exists(dir / "bad-tracks.csv"));
+}

@@ -6,6 +6,7 @@
 
 #include "ilme/animation/animation_file.hpp"
 #include "ilme/markers/calibrate_video.hpp"
+#include "ilme/model/clip_csv.hpp"
 #include "ilme/pipeline/process.hpp"
 #include "ilme/synth/capture.hpp"
 #include "test_support.hpp"
@@ -160,4 +161,33 @@ TEST_CASE("a project's tracker settings reach the tracker of every clip") {
   REQUIRE(tuned.clips.size() == 1);
   CHECK(tuned.tracking.rejected_brightness == 0);
   CHECK(tuned.clips[0].tracking.rejected_brightness == 0);
+}
+
+TEST_CASE("a clip's corrections file is honoured by process, and a bad one refused before work") {
+  const Shoot& s = shoot();
+  pipeline::Project project = s.project;
+  project.clips.clear();
+  project.output_dir = s.dir / "out-corrected";
+  test::writeText(s.dir / "corrections.csv",
+                  "frame,marker,x,y,state\n30,lip_lower,321.5,250.25,found\n31,chin,,,hidden\n");
+  project.sources.corrections = s.dir / "corrections.csv";
+  const pipeline::ProcessSummary summary = pipeline::processProject(project);
+  REQUIRE(summary.corrections);
+  CHECK(summary.corrections->applied == 2);
+  CHECK_THAT(summary.lines()[0], Catch::StartsWith("corrections: 2 corrections applied"));
+  const Clip tracks = readTracksCsv(s.dir / "out-corrected" / "tracks.csv");
+  const std::size_t x = tracks.channels().index("lip_lower.x");
+  CHECK(tracks[30].values[x] == 321.5);
+  CHECK(tracks[30].values[x + 1] == 250.25);
+  CHECK(tracks[31].states[tracks.channels().index("chin.x")] == ValueState::interpolated);
+
+  // The project file keeps it (relative to the project), and a bad file stops the run up front.
+  pipeline::saveProject(project, s.dir / "corrected.json");
+  CHECK(pipeline::loadProject(s.dir / "corrected.json").sources.corrections ==
+        fs::absolute(s.dir / "corrections.csv"));
+  test::writeText(s.dir / "corrections.csv", "frame,marker,x,y,state\n99999,chin,1,2,found\n");
+  project.output_dir = s.dir / "out-bad-corrections";
+  CHECK_THROWS_WITH(pipeline::processProject(project),
+                    Catch::Contains("corrections.csv:2") && Catch::Contains("beyond the video"));
+  CHECK_FALSE(fs::exists(s.dir / "out-bad-corrections"));
 }

@@ -146,6 +146,13 @@ class Tracker {
   // Tracks one frame; frames must come in time order.
   const std::vector<MarkerObservation>& update(const FrameCandidates& frame);
   void reset();
+  // Restarts from known positions (a re-track from a correction, corrections.hpp): marker i's
+  // state becomes observations[i] (a found one at its position, a lost one searched for around
+  // it), with no velocity. Frames may then come in either time direction.
+  void restartFrom(const std::vector<MarkerObservation>& observations);
+  // Sets one marker of the current frame to where the animator says it is (found) or to not
+  // visible, as if the tracker had decided so; the next update goes on from there.
+  void place(std::size_t marker, const MarkerObservation& observation);
   const std::vector<MarkerObservation>& current() const { return current_; }
   const TrackSummary& summary() const { return summary_; }
   const Calibration& calibration() const { return calibration_; }

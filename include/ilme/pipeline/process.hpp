@@ -29,6 +29,7 @@
 
 #include "ilme/filters/face_normalize.hpp"
 #include "ilme/markers/calibration.hpp"
+#include "ilme/markers/corrections.hpp"
 #include "ilme/markers/tracker.hpp"
 #include "ilme/media/audio_track.hpp"
 #include "ilme/model/progress.hpp"
@@ -67,6 +68,7 @@ struct ProcessSummary {
   std::filesystem::path animation_file;
   std::vector<TakeResult> takes;
   markers::TrackSummary tracking;
+  std::optional<markers::RetrackSummary> corrections;  // when the clip has a corrections file
   std::optional<sensors::HeadSummary> head;
   std::optional<sensors::SyncResult> sync;
   rig::RigMappingSummary rig;

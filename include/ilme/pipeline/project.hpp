@@ -39,6 +39,9 @@ struct ProjectSources {
   // A Sensor Logger export's phone; automatic = Metadata.csv, else told by the files.
   sensors::PhonePlatform sensor_platform = sensors::PhonePlatform::automatic;
   std::optional<std::filesystem::path> audio;  // another audio file instead of the video's own
+  // The animator's fixes to the tracks (markers/corrections.hpp, docs/formats.md); none = as
+  // tracked. The studio writes it beside the project.
+  std::optional<std::filesystem::path> corrections;
 };
 
 struct HeadSettings {
