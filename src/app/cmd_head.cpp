@@ -155,6 +155,7 @@ int runHead(const QStringList& args) {
     if (result.sync) say(result.sync->brief());
     sensors::writeHeadCsv(result.head, output);
     say(result.summary.brief());
+    for (const std::string& caution : result.summary.cautions()) say(caution);
     for (const sensors::ReferenceAgreement& r : result.summary.references) {
       if (r.disagrees()) {
         say("warning: the estimate is " +

@@ -86,7 +86,10 @@ std::vector<std::string> ProcessSummary::lines() const {
   out.push_back("tracks: " + tracking.brief());
   out.push_back("smoothing: " + smoothing);
   if (sync) out.push_back("sync: " + sync->brief());
-  if (head) out.push_back("head: " + head->brief());
+  if (head) {
+    out.push_back("head: " + head->brief());
+    for (const std::string& caution : head->cautions()) out.push_back("head: " + caution);
+  }
   out.push_back("rig: " + rig.brief());
   for (const TakeResult& take : takes) out.push_back("take " + take.brief());
   out.push_back("animation: " + animation_file.string());

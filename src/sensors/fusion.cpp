@@ -26,6 +26,20 @@ glm::dquat quatExp(const glm::dvec3& r) {
 // First-order low-pass factor for a step dt with time constant tau.
 double lowpassAlpha(double dt, double tau) { return tau <= 0 ? 1.0 : dt / (tau + dt); }
 
+// A centred moving average over about 50 ms of a sampled signal (dt: its mean step, s).
+std::vector<glm::dvec3> boxSmooth(const std::vector<glm::dvec3>& v, double dt) {
+  const std::size_t n = v.size();
+  const int half = std::max(1, static_cast<int>(std::lround(0.025 / dt)));
+  std::vector<glm::dvec3> out(n, glm::dvec3(0.0)), sum(n + 1, glm::dvec3(0.0));
+  for (std::size_t i = 0; i < n; ++i) sum[i + 1] = sum[i] + v[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i >= std::size_t(half) ? i - half : 0;
+    const std::size_t hi = std::min(n, i + half + 1);
+    out[i] = (sum[hi] - sum[lo]) / double(hi - lo);
+  }
+  return out;
+}
+
 glm::dvec3 clampLength(const glm::dvec3& v, double max) {
   const double n = glm::length(v);
   return n > max ? v * (max / n) : v;
@@ -38,9 +52,18 @@ Status FusionOptions::validate() const {
   if (!positive(tau_accel_s)) return Status::invalid("tau_accel_s must be positive seconds");
   if (!positive(tau_mag_s)) return Status::invalid("tau_mag_s must be positive seconds");
   if (!(accel_lowpass_s >= 0.0)) return Status::invalid("accel_lowpass_s must be 0 or more");
-  if (!positive(accel_reject_m_per_s2)) {
-    return Status::invalid("accel_reject_m_per_s2 must be positive");
+  if (!positive(accel_motion_ref_m_per_s2) || !(accel_motion_hold_s >= 0.0)) {
+    return Status::invalid(
+        "accel_motion_ref_m_per_s2 must be positive and accel_motion_hold_s 0 or more");
   }
+  if (!(tau_accel_max_s >= tau_accel_s)) {
+    return Status::invalid("tau_accel_max_s must be at least tau_accel_s");
+  }
+  if (!positive(rest_spike_m_per_s2) || !(rest_spike_max_s >= 0.0) || !(report_span_s >= 0.0)) {
+    return Status::invalid(
+        "rest_spike_m_per_s2 must be positive, rest_spike_max_s and report_span_s 0 or more");
+  }
+  if (!(mag_offset_min_ut >= 0.0)) return Status::invalid("mag_offset_min_ut must be 0 or more");
   if (!(mag_norm_tolerance > 0.0 && mag_dip_tolerance_deg > 0.0)) {
     return Status::invalid("magnetic tolerances must be positive");
   }
@@ -95,6 +118,7 @@ glm::dquat orientationFromGravity(const glm::dvec3& accel, const glm::dvec3* mag
 
 OrientationFusion::OrientationFusion(const FusionOptions& options) : options_(options) {
   throwIfInvalid(options_.validate(), "fusion options");
+  diag_.report_span_s = options_.report_span_s;
 }
 
 void OrientationFusion::reset(const glm::dquat& world_from_sensor, const glm::dvec3& bias) {
@@ -105,8 +129,23 @@ void OrientationFusion::reset(const glm::dquat& world_from_sensor, const glm::dv
   rest_gyro_sum_ = glm::dvec3(0.0), rest_count_ = 0;
   rest_recent_.clear();
   angular_accel_ = glm::dvec3(0.0), last_rate_ = glm::dvec3(0.0);
-  accel_reject_left_s_ = 0.0;
+  spike_s_ = 0.0;
+  accel_motion_m2_s4_ = 0.0;
   mag_disturbed_s_ = 0.0;
+  accel_ignored_from_s_ = mag_ignored_from_s_ = -1.0;
+}
+
+void OrientationFusion::track(bool ignored, double time_s, double& from_s,
+                              std::vector<TimeSpan>& spans) const {
+  if (!ignored) {
+    from_s = -1.0;
+    return;
+  }
+  if (from_s < 0.0) from_s = time_s;
+  if (time_s - from_s < options_.report_span_s) return;
+  // The run is long enough to report: open its span, or stretch the one it already has.
+  if (spans.empty() || spans.back().start_s != from_s) spans.push_back({from_s, time_s});
+  spans.back().end_s = time_s;
 }
 
 void OrientationFusion::initialize(const glm::dvec3& accel, const glm::dvec3* mag) {
@@ -122,16 +161,23 @@ void OrientationFusion::update(const ImuSample& s, double dt) {
     if (!lp_ready_) gyro_lp_ = s.gyro_rad_per_s;
     gyro_lp_ += (s.gyro_rad_per_s - gyro_lp_) * lowpassAlpha(dt, 0.1);
   }
-  // A short accelerometer spike (a tap) neither breaks nor extends a still period.
+  // A short accelerometer spike (a tap) neither breaks nor extends a still period; a long one
+  // (the head carried or shaken without turning) is no rest.
   const bool spike =
       s.has_accel && lp_ready_ &&
-      glm::length(s.accel_m_per_s2 - accel_lp_sensor_) > options_.accel_reject_m_per_s2;
+      glm::length(s.accel_m_per_s2 - accel_lp_sensor_) > options_.rest_spike_m_per_s2;
+  // Spike time over about the last second: taps add a few tens of ms each, a carried head most of
+  // the second.
+  spike_s_ = spike_s_ * (1.0 - lowpassAlpha(dt, 1.0)) + (spike ? dt : 0.0);
+  const bool carried = spike_s_ > options_.rest_spike_max_s;
+  if (spike && carried) accel_lp_sensor_ = s.accel_m_per_s2;  // follow it
   if (s.has_accel && !spike) {
     if (!lp_ready_) accel_lp_sensor_ = s.accel_m_per_s2;
     accel_lp_sensor_ += (s.accel_m_per_s2 - accel_lp_sensor_) * lowpassAlpha(dt, 0.5);
   }
   const bool steady =
       s.has_gyro && s.has_accel && glm::length(gyro_lp_) < options_.rest_gyro_deg_per_s * kDeg &&
+      !carried &&
       (spike || glm::length(s.accel_m_per_s2 - accel_lp_sensor_) < options_.rest_accel_m_per_s2);
   rest_time_s_ = steady ? rest_time_s_ + dt : 0.0;
   // The bias is the mean rate over the still period, leaving out its first and last 0.5 s
@@ -171,35 +217,38 @@ void OrientationFusion::update(const ImuSample& s, double dt) {
     accel -= glm::cross(angular_accel_, r) + glm::cross(rate, glm::cross(rate, r));
   }
 
-  // Tilt: low-pass gravity in the world frame, turn "up" toward it.
+  // Tilt. f is the specific force in the world frame as the gyroscope has turned it: gravity
+  // (straight up, g) plus the head's linear acceleration, both seen through the estimate's tilt
+  // error. The correction turns "up" toward f by (f x z) / g per time constant: linear in f, so
+  // the linear accelerations of any motion that ends where it can (a bounded velocity) average
+  // out over the time constant instead of being selected by magnitude.
+  const double time_s = s.time_us * 1e-6;
   if (s.has_accel) {
-    const double norm = glm::length(accel);
-    if (std::abs(norm - kStandardGravity) > options_.accel_reject_m_per_s2) {
-      accel_reject_left_s_ = options_.accel_reject_hold_s;
-    }
-    const bool rejected = accel_reject_left_s_ > 0.0;
-    accel_reject_left_s_ -= dt;
-    const glm::dvec3 a_world = q_ * accel;
-    if (!lp_ready_) accel_lp_world_ = a_world;
-    if (rejected) {
-      ++diag_.accel_rejected;
-    } else {
-      accel_lp_world_ += (a_world - accel_lp_world_) * lowpassAlpha(dt, options_.accel_lowpass_s);
-      const glm::dvec3 g = glm::normalize(accel_lp_world_);
-      const glm::dvec3 axis = glm::cross(g, glm::dvec3(0, 0, 1));
-      const double sin_angle = glm::length(axis);
-      if (sin_angle > 1e-12) {
-        const double angle = std::atan2(sin_angle, g.z);
-        const double tau = rest ? options_.tau_accel_s / 3.0 : options_.tau_accel_s;
-        const double step = angle * std::min(1.0, dt / tau);
-        const glm::dvec3 r_world = axis / sin_angle * step;
-        q_ = glm::normalize(quatExp(r_world) * q_);
-        accel_lp_world_ = quatExp(r_world) * accel_lp_world_;
-        if (!rest && options_.bias_gain_motion > 0.0) {
-          const glm::dvec3 e_sensor = glm::conjugate(q_) * (axis / sin_angle * angle);
-          bias_ -= e_sensor * (options_.bias_gain_motion * dt);
-        }
-      }
+    const glm::dvec3 up(0.0, 0.0, 1.0);
+    const glm::dvec3 f_world = q_ * accel;
+    const glm::dvec3 linear = f_world - up * kStandardGravity;
+    // The motion level: the peak of |linear|^2, held for accel_motion_hold_s.
+    const double linear2 = glm::dot(linear, linear);
+    if (!lp_ready_) accel_motion_m2_s4_ = 0.0;
+    accel_motion_m2_s4_ = std::max(
+        linear2, accel_motion_m2_s4_ * (1.0 - lowpassAlpha(dt, options_.accel_motion_hold_s)));
+    // Gain scheduling: the accelerometer's error as a gravity sensor is the linear acceleration,
+    // so its weight falls as that grows (a Kalman gain ~ 1 / the measurement's spread).
+    const double ref2 = options_.accel_motion_ref_m_per_s2 * options_.accel_motion_ref_m_per_s2;
+    double tau = std::min(options_.tau_accel_s * std::sqrt(1.0 + accel_motion_m2_s4_ / ref2),
+                          options_.tau_accel_max_s);
+    if (rest) tau /= 3.0;  // still: gravity is all there is (unless a spike says otherwise)
+    const bool ignored = tau > 5.0 * options_.tau_accel_s;  // linear acceleration past 1 g
+    if (ignored) ++diag_.accel_rejected;
+    track(ignored, time_s, accel_ignored_from_s_, diag_.accel_ignored_spans);
+    if (!lp_ready_) accel_lp_world_ = f_world;
+    accel_lp_world_ += (f_world - accel_lp_world_) * lowpassAlpha(dt, options_.accel_lowpass_s);
+    const glm::dvec3 e_world = glm::cross(accel_lp_world_, up) / kStandardGravity;
+    const glm::dvec3 r_world = e_world * std::min(1.0, dt / tau);
+    q_ = glm::normalize(quatExp(r_world) * q_);
+    accel_lp_world_ = quatExp(r_world) * accel_lp_world_;
+    if (!rest && options_.bias_gain_motion > 0.0) {
+      bias_ -= (glm::conjugate(q_) * e_world) * (options_.bias_gain_motion * dt);
     }
   }
 
@@ -215,6 +264,7 @@ void OrientationFusion::update(const ImuSample& s, double dt) {
     const bool disturbed =
         std::abs(norm - mag_ref_norm_ut_) > options_.mag_norm_tolerance * mag_ref_norm_ut_ ||
         std::abs(dip - mag_ref_dip_rad_) > options_.mag_dip_tolerance_deg * kDeg;
+    track(disturbed, time_s, mag_ignored_from_s_, diag_.mag_ignored_spans);
     if (disturbed) {
       ++diag_.mag_rejected;
       // A field that stays changed but steady for long is the new environment.
@@ -297,6 +347,59 @@ std::optional<glm::dvec3> fitMagnetometerOffset(const std::vector<ImuSample>& sa
   return c;
 }
 
+std::optional<glm::dvec3> fitMagnetometerOffsetFromTurns(const std::vector<ImuSample>& samples,
+                                                         double min_ut) {
+  std::vector<double> t_s;
+  std::vector<glm::dvec3> w, m;
+  for (const ImuSample& s : samples) {
+    if (!s.has_gyro || !s.has_mag) continue;
+    t_s.push_back(s.time_us * 1e-6), w.push_back(s.gyro_rad_per_s), m.push_back(s.mag_ut);
+  }
+  const std::size_t n = t_s.size();
+  if (n < 200) return std::nullopt;
+  const double dt = (t_s.back() - t_s.front()) / double(n - 1);
+  // Both smoothed alike over about 50 ms (the magnetometer's noise in dm/dt).
+  const std::vector<glm::dvec3> ws = boxSmooth(w, dt), ms = boxSmooth(m, dt);
+  // K c = b per sample, K = [w]x, b = dm/dt + w x m: normal equations K^T K = |w|^2 I - w w^T,
+  // K^T b = b x w.
+  glm::dmat3 ktk(0.0);
+  glm::dvec3 ktb(0.0);
+  double btb = 0.0, turning_s = 0.0;
+  std::int64_t rows = 0;
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const glm::dvec3& wi = ws[i];
+    if (glm::length(wi) < 10.0 * kDeg) continue;
+    const glm::dvec3 dm = (ms[i + 1] - ms[i - 1]) / (t_s[i + 1] - t_s[i - 1]);
+    const glm::dvec3 b = dm + glm::cross(wi, ms[i]);
+    ktk += glm::dmat3(glm::dot(wi, wi)) - glm::outerProduct(wi, wi);
+    ktb += glm::cross(b, wi);
+    btb += glm::dot(b, b);
+    turning_s += dt, ++rows;
+  }
+  if (turning_s < 5.0) return std::nullopt;
+  if (!(std::abs(glm::determinant(ktk)) > 1e-12 * std::pow(glm::length(ktk[0]) + 1e-9, 3))) {
+    return std::nullopt;  // turning about one axis only: c along it is unknown
+  }
+  const glm::dmat3 ktk_inverse = glm::inverse(ktk);
+  const glm::dvec3 c = ktk_inverse * ktb;
+  // Its standard error from the residuals (3 equations a row, 3 unknowns).
+  const double sigma2 = std::max(0.0, btb - glm::dot(ktb, c)) / double(3 * rows - 3);
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!(sigma2 * ktk_inverse[axis][axis] <= 0.25)) return std::nullopt;  // 0.5 uT
+  }
+  if (glm::length(c) < min_ut) return std::nullopt;
+  // A constant field plus c: |m - c| must then be (nearly) constant.
+  double sum = 0.0, sum2 = 0.0;
+  for (const glm::dvec3& v : m) {
+    const double r = glm::length(v - c);
+    sum += r, sum2 += r * r;
+  }
+  const double mean = sum / double(n);
+  const double spread = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean));
+  if (!(spread <= 0.05 * mean)) return std::nullopt;
+  return c;
+}
+
 std::vector<ImuSample> readLater(const std::vector<ImuSample>& samples, Reading reading,
                                  double delay_s) {
   std::vector<ImuSample> out = samples;
@@ -338,18 +441,7 @@ std::optional<double> estimateMagnetometerLag(const std::vector<ImuSample>& samp
   if (n < 200) return std::nullopt;
   const double dt = (t_s.back() - t_s.front()) / double(n - 1);
   // Both smoothed alike over about 50 ms (noise), which leaves their relative timing alone.
-  const int half = std::max(1, static_cast<int>(std::lround(0.025 / dt)));
-  auto smooth = [&](const std::vector<glm::dvec3>& v) {
-    std::vector<glm::dvec3> out(n, glm::dvec3(0.0)), sum(n + 1, glm::dvec3(0.0));
-    for (std::size_t i = 0; i < n; ++i) sum[i + 1] = sum[i] + v[i];
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t lo = i >= std::size_t(half) ? i - half : 0;
-      const std::size_t hi = std::min(n, i + half + 1);
-      out[i] = (sum[hi] - sum[lo]) / double(hi - lo);
-    }
-    return out;
-  };
-  const std::vector<glm::dvec3> ws = smooth(w), ms = smooth(m);
+  const std::vector<glm::dvec3> ws = boxSmooth(w, dt), ms = boxSmooth(m, dt);
   const int max_shift = std::max(2, static_cast<int>(std::lround(0.05 / dt)));
   std::vector<std::size_t> turning;  // samples turning faster than 30 deg/s
   for (std::size_t i = max_shift + 1; i + max_shift + 1 < n; ++i) {
@@ -409,6 +501,9 @@ std::vector<glm::dquat> estimateOrientation(const std::vector<ImuSample>& input,
     if (mag_lag_s && *mag_lag_s != 0.0) {
       corrected = readLater(corrected, Reading::magnetometer, *mag_lag_s);
     }
+  }
+  if (options.use_magnetometer && options.mag_hard_iron && !mag_offset) {
+    mag_offset = fitMagnetometerOffsetFromTurns(corrected, options.mag_offset_min_ut);
   }
   if (mag_offset) {
     for (ImuSample& s : corrected) s.mag_ut -= *mag_offset;

@@ -97,6 +97,32 @@ std::string HeadSummary::brief() const {
   return out;
 }
 
+std::vector<std::string> HeadSummary::cautions() const {
+  std::vector<std::string> out;
+  if (mode != HeadMode::imu6 && mode != HeadMode::imu9) return out;
+  auto sentence = [&](const std::vector<TimeSpan>& spans, const std::string& sensor,
+                      const std::string& why, const std::string& what) {
+    if (spans.empty()) return;
+    double total = 0.0;
+    const TimeSpan* longest = &spans.front();
+    for (const TimeSpan& span : spans) {
+      total += span.length();
+      if (span.length() > longest->length()) longest = &span;
+    }
+    const double offset_s = offset_ms / 1000.0;  // sensor clock to video time
+    out.push_back("the " + sensor + " was ignored (" + why + ") for " + formatFixed(total, 1) +
+                  " s in " + std::to_string(spans.size()) +
+                  (spans.size() == 1 ? " span" : " spans") + " of " +
+                  formatFixed(fusion.report_span_s, 0) + " s or more (the longest " +
+                  formatFixed(longest->start_s - offset_s, 1) + " .. " +
+                  formatFixed(longest->end_s - offset_s, 1) + " s): the " + what +
+                  " there follows the gyroscope alone and may be less sure");
+  };
+  sentence(fusion.accel_ignored_spans, "accelerometer", "strong linear acceleration", "tilt");
+  sentence(fusion.mag_ignored_spans, "magnetometer", "magnetic disturbance", "heading");
+  return out;
+}
+
 std::string HeadSummary::referencesBrief() const {
   std::string out;
   for (const ReferenceAgreement& r : references) {

@@ -93,6 +93,12 @@ struct HeadSummary {
   std::vector<ReferenceAgreement> references;
   std::vector<std::string> notes;
   std::string brief() const;
+  // Plain sentences for the animator when the filter ignored the accelerometer or the
+  // magnetometer for long spans (FusionDiagnostics::accel_ignored_spans, mag_ignored_spans),
+  // on the video's time base: "the accelerometer was ignored for 84.2 s in 6 spans of 2 s or
+  // more (the longest 40.1 .. 70.3 s): the tilt there follows the gyroscope alone and may be
+  // less sure". Empty when there were none.
+  std::vector<std::string> cautions() const;
   // The agreement with the references alone, "" without any: "vs GoPro GRAV: inclination ...".
   std::string referencesBrief() const;
 };
