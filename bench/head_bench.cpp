@@ -97,9 +97,15 @@ struct BroadScore {
   FusionDiagnostics diagnostics;
 };
 
-BroadScore broadScore(const BroadTrial& trial, const FusionOptions& options) {
+BroadScore broadScore(const BroadTrial& trial, const FusionOptions& options,
+                      double* estimate_s = nullptr) {
   BroadScore score;
+  const auto started = std::chrono::steady_clock::now();
   const std::vector<glm::dquat> q = estimateOrientation(trial.samples, options, &score.diagnostics);
+  if (estimate_s) {
+    *estimate_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
   double se = 0, se_inclination = 0;
   long n = 0;
   for (std::size_t i = 0; i < q.size() && i < trial.reference.size(); ++i) {
@@ -330,9 +336,9 @@ int main() {
       "accelerometer / magnetometer ignored, s |\n|---|---:|---:|---:|---:|---:|\n");
   double sum_before = 0, sum_now = 0, sum_madgwick = 0;
   std::int64_t samples = 0;
-  const auto started = std::chrono::steady_clock::now();
+  double offline_s = 0;
   for (std::size_t k = 0; k < loaded.size(); ++k) {
-    const BroadScore score = broadScore(loaded[k], defaults.fusion);
+    const BroadScore score = broadScore(loaded[k], defaults.fusion, &offline_s);
     samples += static_cast<std::int64_t>(loaded[k].samples.size());
     double accel_s = 0, mag_s = 0;
     for (const TimeSpan& span : score.diagnostics.accel_ignored_spans) accel_s += span.length();
@@ -343,8 +349,6 @@ int main() {
     sum_before += trials[k].before_deg, sum_now += score.total_deg;
     sum_madgwick += trials[k].madgwick_deg;
   }
-  const double offline_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const double n_trials = static_cast<double>(loaded.size());
   std::printf("| mean of the seven | %.2f | %.2f | | %.2f | |\n", sum_before / n_trials,
               sum_now / n_trials, sum_madgwick / n_trials);
