@@ -165,3 +165,20 @@ TEST_CASE("BROAD stationary magnet: motion past a magnet in the room stays withi
 TEST_CASE("BROAD slow rotation stays within 0.6 deg") {
   CHECK(broadRmseDeg("broad_02_slow_rotation_30-50s.csv") < 0.6);
 }
+
+TEST_CASE("ilme head says in plain words where it ignored the accelerometer, and only there") {
+  ilme::test::TempDir dir;
+  const std::string head = std::string(ILME_BINARY) + " head --frame world -o '" +
+                           (dir / "head.csv").string() + "' '" +
+                           (ilme::test::testData() / "imu").string() + "/";
+  const ilme::test::CommandRun shaken =
+      ilme::test::runCommand(head + "broad_16_fast_translation_30-50s.csv'");
+  CHECK(shaken.exit_code == 0);
+  CHECK_THAT(shaken.output, Catch::Contains("the accelerometer was ignored (strong linear "
+                                            "acceleration)") &&
+                                Catch::Contains("the tilt there follows the gyroscope alone"));
+  const ilme::test::CommandRun gentle =
+      ilme::test::runCommand(head + "broad_02_slow_rotation_30-50s.csv'");
+  CHECK(gentle.exit_code == 0);
+  CHECK_THAT(gentle.output, !Catch::Contains("was ignored"));
+}
