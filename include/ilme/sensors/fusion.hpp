@@ -50,7 +50,7 @@ struct FusionOptions {
   // Linear acceleration at which the tilt correction starts to weaken, m/s^2: the time constant
   // is tau_accel_s * sqrt(1 + (a_lin / this)^2), a_lin the recent peak of |world-frame specific
   // force - gravity|. Nods and walking stay below about 2 (time constant 1.5..2 s); running,
-  // jumping, a fight or a shaken helmet reach 10..50 (10..40 s), where the world-frame mean of
+  // jumping, a fight or a shaken helmet reach 10..50 (8..40 s), where the world-frame mean of
   // the linear acceleration, (change of velocity) / (time constant), is a fraction of a degree.
   double accel_motion_ref_m_per_s2 = 2.0;
   // How long that peak is held (it decays with this time constant), s: back-and-forth motion
