@@ -93,6 +93,23 @@ int main() {
       "preview 640x480 (Burning's Video, read back): %.0f fps, %.2f ms a frame, %.1fx a 30 fps "
       "take\n",
       frames / render_s, render_s / frames * 1e3, frames / render_s / 30.0);
+  // As the studio's preview plays with "Follow neck": one render per tick, then the skinned
+  // bounds aim the camera at the head's centre for the next one.
+  start = Clock::now();
+  glm::dvec3 target = view.camera_target_m;
+  for (int f = 0; f < frames; ++f) {
+    pose[11].rotation = quatFromEuler({0.0, 10.0 + 10.0 * std::sin(f * 0.2), 0.0});
+    renderer.setPose(pose);
+    renderer.render();
+    const auto bounds = renderer.bounds();
+    target = 0.5 * (bounds[0] + bounds[1]);
+    renderer.setCamera(target + glm::dvec3(0.0, 0.0, 0.6), target, view.vertical_fov_deg);
+  }
+  const double follow_s = secondsSince(start);
+  std::printf(
+      "preview 640x480 following the neck (render + bounds + camera): %.0f fps, %.2f ms a "
+      "frame (the studio's goal: 60 fps)\n",
+      frames / follow_s, follow_s / frames * 1e3);
   std::filesystem::remove_all(dir);
   return 0;
 }

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <functional>
+#include <glm/common.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <unordered_map>
 
@@ -91,6 +92,7 @@ struct HeadRenderer::Impl {
   };
   std::vector<Rest> rest;  // per joint
   std::vector<int> bound;  // pose slot -> joint index
+  scene::ICameraSceneNode* camera = nullptr;
 
   ~Impl() {
     if (device != nullptr) {
@@ -142,8 +144,8 @@ struct HeadRenderer::Impl {
                              100.0f);
     scene->addLightSceneNode(nullptr, toIrr({-1.0, 0.1, 0.6}), video::SColorf(0.18f, 0.2f, 0.25f),
                              100.0f);
-    scene::ICameraSceneNode* camera = scene->addCameraSceneNode(
-        nullptr, toIrr(options.camera_position_m), toIrr(options.camera_target_m));
+    camera = scene->addCameraSceneNode(nullptr, toIrr(options.camera_position_m),
+                                       toIrr(options.camera_target_m));
     camera->setFOV(static_cast<f32>(options.vertical_fov_deg * 3.14159265358979 / 180.0));
     camera->setAspectRatio(static_cast<f32>(options.width_px) / options.height_px);
     camera->setNearValue(0.01f);
@@ -234,6 +236,35 @@ void HeadRenderer::resetPose() {
   for (std::size_t j = 0; j < impl_->rest.size(); ++j) {
     impl_->setJoint(static_cast<int>(j), character::BonePose{});
   }
+}
+
+void HeadRenderer::setCamera(const glm::dvec3& position_m, const glm::dvec3& target_m,
+                             double vertical_fov_deg) {
+  RenderOptions next = impl_->options;
+  next.camera_position_m = position_m;
+  next.camera_target_m = target_m;
+  next.vertical_fov_deg = vertical_fov_deg;
+  throwIfInvalid(next.validate(), "camera");
+  impl_->options = next;
+  impl_->camera->setPosition(toIrr(position_m));
+  impl_->camera->setTarget(toIrr(target_m));
+  impl_->camera->setFOV(static_cast<f32>(vertical_fov_deg * 3.14159265358979 / 180.0));
+  impl_->camera->updateAbsolutePosition();
+}
+
+const RenderOptions& HeadRenderer::options() const { return impl_->options; }
+
+std::array<glm::dvec3, 2> HeadRenderer::bounds() const {
+  glm::dvec3 low(1e30);
+  glm::dvec3 high(-1e30);
+  for (int b = 0; b < bufferCount(); ++b) {
+    for (const glm::vec3& p : skinnedPositions(b)) {
+      low = glm::min(low, glm::dvec3(p));
+      high = glm::max(high, glm::dvec3(p));
+    }
+  }
+  if (low.x > high.x) return {glm::dvec3(0.0), glm::dvec3(0.0)};
+  return {low, high};
 }
 
 RgbImage HeadRenderer::render() {

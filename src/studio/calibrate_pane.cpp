@@ -3,40 +3,27 @@
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
-#include <QFormLayout>
-#include <QGroupBox>
-#include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
 #include <QSpinBox>
-#include <QVBoxLayout>
+#include <QToolButton>
 #include <cmath>
 #include <memory>
 
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/detector.hpp"
+#include "ilme/media/video_source.hpp"
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
 #include "ilme/studio/studio_document.hpp"
 #include "pane_visibility.hpp"
+#include "ui_calibrate_pane.h"
 
 namespace ilme::studio {
 
 namespace {
 
 using markers::Expression;
-
-const char* expressionTitle(Expression e) {
-  switch (e) {
-    case Expression::neutral:
-      return "Neutral";
-    case Expression::min:
-      return "Minimum";
-    case Expression::max:
-      return "Maximum";
-  }
-  return "";
-}
 
 markers::MarkerLayout layoutOf(const StudioDocument& document) {
   return document.calibration() ? document.calibration()->layout : markers::defaultMarkerLayout();
@@ -46,125 +33,109 @@ QString seconds(std::int64_t ms) {
   return QString::number(static_cast<double>(ms) / 1000.0, 'f', 3);
 }
 
+// Identification at each expression's frame as calibration does it (neutral against the layout's
+// shape, min and max against the neutral found), with hand-given markers counting as found: every
+// marker not found, with where the fitted face puts it. Calibration itself stops at the first
+// expression that fails; this names them all at once.
+MissingMarkers diagnoseMissing(const std::filesystem::path& video,
+                               const markers::CalibrateVideoOptions& options) {
+  MissingMarkers out;
+  media::VideoSource source(video);
+  markers::MarkerDetector detector(options.detector);
+  const markers::MarkerLayout& layout = options.layout;
+  std::vector<markers::Point2d> neutral = markers::nominalPositions(layout);
+  bool against_neutral = false;
+  for (Expression e : markers::kExpressions) {
+    const media::VideoFrame frame = source.frameAt(options.times_ms[static_cast<std::size_t>(e)]);
+    const std::vector<markers::Candidate> candidates = detector.detect(frame);
+    markers::IdentifyOptions identify;
+    if (against_neutral) {
+      identify.method = markers::IdentifyMethod::similarity;
+      identify.mirror = markers::MirrorMode::no;
+      identify.outlier_fraction = 0.9;
+      identify.max_rotation_deg = 25.0;
+      identify.min_scale = 0.75;
+      identify.max_scale = 1.33;
+    }
+    std::vector<markers::Point2d> points = markers::centres(candidates);
+    const auto hand = options.hand.find(e);
+    std::vector<bool> by_hand(layout.size(), false);
+    if (hand != options.hand.end()) {
+      for (std::size_t m = 0; m < layout.size(); ++m) {
+        const auto it = hand->second.find(layout.markers[m].id);
+        if (it == hand->second.end()) continue;
+        by_hand[m] = true;
+        points.push_back({it->second.x, it->second.y});
+      }
+    }
+    const markers::Identification id = markers::identifyPoints(layout, neutral, points, identify);
+    std::vector<markers::Point2d> found(layout.size());
+    for (std::size_t m = 0; m < layout.size(); ++m) {
+      const bool ok =
+          by_hand[m] || (m < id.candidate_of_marker.size() && id.candidate_of_marker[m]);
+      const markers::Point2d expected = id.image_from_reference.apply(neutral[m]);
+      if (!ok) {
+        out.push_back({e, frame.time_ms, layout.markers[m].id, expected.x, expected.y});
+        found[m] = expected;
+      } else {
+        found[m] = m < id.candidate_of_marker.size() && id.candidate_of_marker[m]
+                       ? points[*id.candidate_of_marker[m]]
+                       : expected;
+      }
+    }
+    if (e == Expression::neutral) {
+      neutral = found;  // min and max are identified against the actor's own neutral
+      against_neutral = true;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-CalibratePane::CalibratePane(StudioDocument* document, QWidget* parent)
-    : QWidget(parent), document_(document), job_(new BackgroundJob(this)) {
+CalibratePane::CalibratePane(QWidget* parent)
+    : QWidget(parent), ui_(std::make_unique<Ui::CalibratePane>()), job_(new BackgroundJob(this)) {
+  ui_->setupUi(this);
   setObjectName("calibratePane");
-  view_ = new FrameView;
-  view_->setPlaceholder("Open a project or a video (File menu) to calibrate.");
+  view_ = ui_->frameView;
+  view_->setPlaceholder(tr("Open a project or a video (File menu) to calibrate."));
+  view_->setZoomable(true);
+  connect(ui_->frameZoomIn, &QToolButton::clicked, view_, &FrameView::zoomIn);
+  connect(ui_->frameZoomOut, &QToolButton::clicked, view_, &FrameView::zoomOut);
+  connect(ui_->frameZoomFit, &QToolButton::clicked, view_, &FrameView::fitToView);
+  mode_ = ui_->thresholdMode;
+  mode_->addItems({tr("adaptive (local mean)"), tr("global")});
+  offset_ = ui_->thresholdOffset;
+  block_size_ = ui_->thresholdBlockSize;
+  global_threshold_ = ui_->thresholdGlobal;
+  min_area_ = ui_->thresholdMinArea;
+  show_binary_ = ui_->showThresholdImage;
+  detected_ = ui_->detectedCount;
+  hand_marker_ = ui_->handMarker;
+  calibrate_ = ui_->calibrateButton;
+  result_ = ui_->calibrationResult;
+  expression_labels_ = {ui_->timeNeutral, ui_->timeMinimum, ui_->timeMaximum};
+  set_buttons_ = {ui_->setNeutral, ui_->setMinimum, ui_->setMaximum};
+  go_buttons_ = {ui_->goNeutral, ui_->goMinimum, ui_->goMaximum};
+  calibrate_->setEnabled(false);
+}
 
-  auto* threshold = new QGroupBox("Threshold");
-  auto* form = new QFormLayout(threshold);
-  mode_ = new QComboBox;
-  mode_->setObjectName("thresholdMode");
-  mode_->addItems({"adaptive (local mean)", "global"});
-  mode_->setToolTip("Adaptive tolerates uneven light; global is one brightness for the image");
-  offset_ = new QDoubleSpinBox;
-  offset_->setObjectName("thresholdOffset");
-  offset_->setRange(0.0, 255.0);
-  offset_->setDecimals(1);
-  offset_->setToolTip(
-      "How far above the local mean a marker pixel is (luma 0..255); lower finds "
-      "dim markers and more noise");
-  block_size_ = new QSpinBox;
-  block_size_->setObjectName("thresholdBlockSize");
-  block_size_->setRange(3, 301);
-  block_size_->setSingleStep(2);
-  block_size_->setSuffix(" px");
-  block_size_->setToolTip("Window for the local mean; keep it at least twice the largest marker");
-  global_threshold_ = new QSpinBox;
-  global_threshold_->setObjectName("thresholdGlobal");
-  global_threshold_->setRange(0, 254);
-  min_area_ = new QDoubleSpinBox;
-  min_area_->setObjectName("thresholdMinArea");
-  min_area_->setRange(0.0, 10000.0);
-  min_area_->setSuffix(" px² at 720p");
-  min_area_->setToolTip("Smallest region kept; raise it if glints get through");
-  form->addRow("Mode", mode_);
-  form->addRow("Offset", offset_);
-  form->addRow("Block size", block_size_);
-  form->addRow("Global level", global_threshold_);
-  form->addRow("Min area", min_area_);
-  show_binary_ = new QCheckBox("Show the threshold image");
-  show_binary_->setObjectName("showThresholdImage");
-  show_binary_->setToolTip(
-      "White where the detector sees marker pixels: tune until only the "
-      "markers are white");
-  form->addRow(show_binary_);
-  detected_ = new QLabel;
-  detected_->setObjectName("detectedCount");
-  detected_->setWordWrap(true);
-  form->addRow(detected_);
+CalibratePane::~CalibratePane() = default;
 
-  auto* expressions = new QGroupBox("Expressions");
-  auto* grid = new QFormLayout(expressions);
+void CalibratePane::setDocument(StudioDocument* document) {
+  document_ = document;
   for (Expression e : markers::kExpressions) {
     const auto i = static_cast<std::size_t>(e);
-    auto* row = new QHBoxLayout;
-    expression_labels_[i] = new QLabel;
-    auto* set = new QPushButton("Set to cursor");
-    set->setObjectName(QString("set%1").arg(expressionTitle(e)));
-    set->setShortcut(QKeySequence(Qt::CTRL | static_cast<Qt::Key>(Qt::Key_1 + i)));
-    set->setToolTip(QString("Use the frame at the cursor as the %1 expression (Ctrl+%2)")
-                        .arg(QString(expressionTitle(e)).toLower())
-                        .arg(i + 1));
-    auto* go = new QPushButton("Go");
-    go->setToolTip("Move the cursor to this expression's frame");
-    row->addWidget(expression_labels_[i], 1);
-    row->addWidget(set);
-    row->addWidget(go);
-    grid->addRow(expressionTitle(e), row);
-    connect(set, &QPushButton::clicked, this,
+    connect(set_buttons_[i], &QPushButton::clicked, this,
             [this, e] { document_->setExpressionTimeMs(e, document_->timeMs()); });
-    connect(go, &QPushButton::clicked, this,
+    connect(go_buttons_[i], &QPushButton::clicked, this,
             [this, i] { document_->setTimeMs(document_->expressionTimesMs()[i]); });
   }
-
-  auto* by_hand = new QGroupBox("By hand");
-  auto* hand_form = new QFormLayout(by_hand);
-  hand_marker_ = new QComboBox;
-  hand_marker_->setObjectName("handMarker");
-  hand_marker_->setToolTip("The marker a double-click on the frame places");
-  auto* clear_hand = new QPushButton("Clear this expression's");
-  clear_hand->setObjectName("clearHand");
-  auto* hand_help = new QLabel(
-      "When the detector misses a marker in an expression, go to that "
-      "expression's frame, pick the marker and double-click where it is.");
-  hand_help->setWordWrap(true);
-  hand_form->addRow(hand_help);
-  hand_form->addRow("Marker", hand_marker_);
-  hand_form->addRow(clear_hand);
-  connect(clear_hand, &QPushButton::clicked, this, [this] {
+  connect(ui_->clearHand, &QPushButton::clicked, this, [this] {
     if (auto e = expressionAtCursor()) document_->clearHandMarkers(*e);
   });
   connect(view_, &FrameView::doubleClicked, this, &CalibratePane::placeByHand);
   connect(document_, &StudioDocument::handMarkersChanged, this, &CalibratePane::detect);
-
-  calibrate_ = new QPushButton("Calibrate");
-  calibrate_->setObjectName("calibrateButton");
-  calibrate_->setToolTip(
-      "Detect and identify the markers in the three expressions and store "
-      "calibration.json in the project");
-  result_ = new QLabel;
-  result_->setObjectName("calibrationResult");
-  result_->setWordWrap(true);
-  result_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-
-  auto* side = new QVBoxLayout;
-  side->addWidget(threshold);
-  side->addWidget(expressions);
-  side->addWidget(by_hand);
-  side->addWidget(calibrate_);
-  side->addWidget(result_);
-  side->addStretch();
-  auto* side_widget = new QWidget;
-  side_widget->setLayout(side);
-  side_widget->setMaximumWidth(380);
-  auto* layout = new QHBoxLayout(this);
-  layout->addWidget(view_, 1);
-  layout->addWidget(side_widget);
-
   for (auto* spin : {offset_, min_area_}) {
     connect(spin, &QDoubleSpinBox::valueChanged, this, &CalibratePane::applyThreshold);
   }
@@ -177,11 +148,12 @@ CalibratePane::CalibratePane(StudioDocument* document, QWidget* parent)
   connect(document_, &StudioDocument::timeChanged, this, &CalibratePane::detect);
   connect(document_, &StudioDocument::projectChanged, this, [this] {
     job_->cancel();  // a result for the previous project must not land in this one
+    expected_.clear();
     result_->setStyleSheet({});
     result_->setText(document_->calibration()
-                         ? "Calibrated: " +
-                               QString::fromStdString(document_->calibrationPath().string())
-                         : QString("Not calibrated yet."));
+                         ? tr("Calibrated: %1")
+                               .arg(QString::fromStdString(document_->calibrationPath().string()))
+                         : tr("Not calibrated yet."));
     fillHandMarkers();
     showDetectorOptions();
     showExpressionTimes();
@@ -201,19 +173,48 @@ CalibratePane::CalibratePane(StudioDocument* document, QWidget* parent)
           [this](BackgroundJob::Outcome outcome, const QString& text) {
             showExpressionTimes();  // enables Calibrate again
             if (outcome == BackgroundJob::Outcome::failed) {
+              if (pending_missing_) expected_ = *pending_missing_;
+              pending_missing_.reset();
+              detect();  // draws the expected spots on an expression's frame
               result_->setStyleSheet("color: #e05050;");
-              result_->setText("Calibration failed: " + text +
-                               "\n\nIn the studio: change the expression's frame or the "
-                               "threshold, or place the missing marker by hand (below the "
-                               "expressions).");
-              emit message("Calibration failed; see the Calibrate pane for what to do");
+              result_->setText(tr("Calibration failed: %1").arg(text));
+              emit message(tr("Calibration failed; see the Calibrate pane for what to do"));
             } else if (outcome == BackgroundJob::Outcome::cancelled) {
-              result_->setText("Calibration cancelled.");
+              result_->setText(tr("Calibration cancelled."));
             }
           });
   fillHandMarkers();
   showDetectorOptions();
   showExpressionTimes();
+}
+
+QString missingMessage(const MissingMarkers& missing) {
+  QStringList parts;
+  for (Expression e : markers::kExpressions) {
+    QStringList names;
+    std::int64_t time_ms = 0;
+    for (const MissingMarker& m : missing) {
+      if (m.expression != e) continue;
+      time_ms = m.time_ms;
+      names << CalibratePane::tr("%1 (expected near %2, %3)")
+                   .arg(QString::fromStdString(m.marker))
+                   .arg(m.x_px, 0, 'f', 0)
+                   .arg(m.y_px, 0, 'f', 0);
+    }
+    if (names.isEmpty()) continue;
+    const char* expression = e == Expression::neutral ? QT_TR_NOOP("the neutral expression")
+                             : e == Expression::min   ? QT_TR_NOOP("the minimum expression")
+                                                      : QT_TR_NOOP("the maximum expression");
+    parts << CalibratePane::tr("in %1 at %2 s: %3")
+                 .arg(CalibratePane::tr(expression), seconds(time_ms), names.join(", "));
+  }
+  return CalibratePane::tr(
+             "%n marker(s) not found. %1.\n\nThe dashed circles on each expression's frame show "
+             "where they were expected. For each: press the expression's Go, pick the marker under "
+             "By hand and double-click where it is; or choose a frame where the marker shows, or "
+             "lower the threshold offset; then press Calibrate again.",
+             nullptr, static_cast<int>(missing.size()))
+      .arg(parts.join("; "));
 }
 
 void CalibratePane::fillHandMarkers() {
@@ -324,6 +325,13 @@ void CalibratePane::detect() {
     marks.push_back(mark);
   }
   if (auto e = expressionAtCursor()) {
+    for (const MissingMarker& m : expected_) {
+      if (m.expression != *e) continue;
+      FrameMark mark{m.x_px, m.y_px, 9.0, QColor(255, 90, 90),
+                     tr("%1 expected here").arg(QString::fromStdString(m.marker))};
+      mark.dashed = true;
+      marks.push_back(mark);
+    }
     if (auto it = document_->handMarkers().find(*e); it != document_->handMarkers().end()) {
       for (const auto& [id, hand] : it->second) {
         marks.push_back(
@@ -332,7 +340,7 @@ void CalibratePane::detect() {
     }
   }
   view_->setMarks(std::move(marks));
-  detected_->setText(QString("%1 bright regions, %2 of %3 markers identified")
+  detected_->setText(tr("%1 bright regions, %2 of %3 markers identified")
                          .arg(candidates_.size())
                          .arg(identification_.foundCount())
                          .arg(layout.size()));
@@ -352,13 +360,13 @@ void CalibratePane::placeByHand(double x_px, double y_px) {
   if (!e || !document_->hasProject()) {
     result_->setStyleSheet("color: #e05050;");
     result_->setText(
-        "Markers are placed by hand on an expression's frame: set the expression "
-        "to the cursor (or press its Go) first.");
+        tr("Markers are placed by hand on an expression's frame: set the expression "
+           "to the cursor (or press its Go) first."));
     return;
   }
   document_->setHandMarker(*e, hand_marker_->currentText().toStdString(), x_px, y_px);
   result_->setStyleSheet({});
-  result_->setText(QString("%1 placed by hand at (%2, %3) in the %4 expression; press Calibrate.")
+  result_->setText(tr("%1 placed by hand at (%2, %3) in the %4 expression; press Calibrate.")
                        .arg(hand_marker_->currentText())
                        .arg(x_px, 0, 'f', 1)
                        .arg(y_px, 0, 'f', 1)
@@ -371,8 +379,8 @@ void CalibratePane::calibrate() {
   if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
     result_->setStyleSheet("color: #e05050;");
     result_->setText(
-        "Pick three different frames first: move the cursor to where the actor holds "
-        "each expression and press its 'Set to cursor'.");
+        tr("Pick three different frames first: move the cursor to where the actor holds "
+           "each expression and press its 'Set to cursor'."));
     return;
   }
   markers::CalibrateVideoOptions options;
@@ -382,22 +390,37 @@ void CalibratePane::calibrate() {
   options.hand = document_->handMarkers();
   const std::filesystem::path video = document_->project().sources.video;
   auto result = std::make_shared<markers::Calibration>();
+  auto missing = std::make_shared<MissingMarkers>();
   result_->setStyleSheet({});
-  result_->setText("Calibrating…");
+  result_->setText(tr("Calibrating…"));
   calibrate_->setEnabled(false);
+  expected_.clear();
+  detect();
+  pending_missing_ = missing;
   job_->start(
       "calibrate",
-      [video, options, result](const Progress&) {
-        *result = markers::calibrateVideo(video, options);
+      [video, options, result, missing](const Progress&) {
+        try {
+          *result = markers::calibrateVideo(video, options);
+        } catch (const InputError& error) {
+          const std::string original = error.what();
+          try {
+            *missing = diagnoseMissing(video, options);
+          } catch (const std::exception&) {
+            missing->clear();
+          }
+          if (missing->empty()) throw InputError(original);  // another problem: its own words
+          throw InputError(missingMessage(*missing).toStdString());
+        }
       },
       [this, result] {
         document_->setCalibration(*result);
-        result_->setText(QString("Calibrated: %1 markers, face %2 px (control to chin); wrote %3")
+        result_->setText(tr("Calibrated: %1 markers, face %2 px (control to chin); wrote %3")
                              .arg(result->layout.size())
                              .arg(result->faceScalePx(), 0, 'f', 0)
                              .arg(QString::fromStdString(document_->calibrationPath().string())));
-        emit message("Calibration stored in " +
-                     QString::fromStdString(document_->calibrationPath().string()));
+        emit message(tr("Calibration stored in %1")
+                         .arg(QString::fromStdString(document_->calibrationPath().string())));
       });
 }
 

@@ -2,18 +2,15 @@
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
-#include <QFormLayout>
-#include <QGroupBox>
-#include <QHBoxLayout>
 #include <QLabel>
 #include <QSpinBox>
-#include <QVBoxLayout>
 #include <algorithm>
 
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/model/track_states.hpp"
 #include "ilme/studio/plot_widget.hpp"
 #include "ilme/studio/studio_document.hpp"
+#include "ui_filter_pane.h"
 
 namespace ilme::studio {
 
@@ -40,71 +37,31 @@ constexpr pipeline::Smoothing kSmoothing[] = {
 
 }  // namespace
 
-FilterPane::FilterPane(StudioDocument* document, QWidget* parent)
-    : QWidget(parent), document_(document) {
+FilterPane::FilterPane(QWidget* parent) : QWidget(parent), ui_(std::make_unique<Ui::FilterPane>()) {
+  ui_->setupUi(this);
   setObjectName("filterPane");
-  plot_ = new PlotWidget;
+  plot_ = ui_->plot;
   plot_->setPlaceholder(
-      "Track the markers first: the plot shows a marker's track raw and "
-      "smoothed.");
-  marker_ = new QComboBox;
-  marker_->setObjectName("filterMarker");
-  axis_ = new QComboBox;
-  axis_->setObjectName("filterAxis");
+      tr("Track the markers first: the plot shows a marker's track raw and smoothed."));
+  marker_ = ui_->filterMarker;
+  axis_ = ui_->filterAxis;
   axis_->addItems({"x", "y"});
   axis_->setCurrentIndex(1);
-  view_span_ = new QComboBox;
-  view_span_->setObjectName("filterViewSpan");
-  view_span_->addItems({"whole take", "2 s around the cursor", "0.5 s around the cursor"});
-  view_span_->setToolTip("Zoom in around the cursor to see jitter and lag");
-  smoothing_ = new QComboBox;
-  smoothing_->setObjectName("filterSmoothing");
-  smoothing_->addItems({"One Euro", "moving average", "none"});
-  window_ = new QSpinBox;
-  window_->setObjectName("filterWindow");
-  window_->setRange(0, 60);
-  window_->setSuffix(" samples each side");
-  window_->setToolTip("Moving average: samples on each side (thesis: 2)");
-  min_cutoff_ = new QDoubleSpinBox;
-  min_cutoff_->setObjectName("filterMinCutoff");
-  min_cutoff_->setRange(0.01, 30.0);
-  min_cutoff_->setSingleStep(0.25);
-  min_cutoff_->setSuffix(" Hz");
-  min_cutoff_->setToolTip("One Euro cutoff at rest: lower = less jitter at rest, more speech lost");
-  beta_ = new QDoubleSpinBox;
-  beta_->setObjectName("filterBeta");
-  beta_->setRange(0.0, 20.0);
-  beta_->setDecimals(3);
-  beta_->setSingleStep(0.05);
-  beta_->setSuffix(" per px/s");
-  beta_->setToolTip("One Euro cutoff increase with speed: higher = less lag in fast motion");
-  value_ = new QLabel;
-  value_->setObjectName("filterValue");
-  value_->setWordWrap(true);
+  view_span_ = ui_->filterViewSpan;
+  view_span_->addItems(
+      {tr("whole take"), tr("2 s around the cursor"), tr("0.5 s around the cursor")});
+  smoothing_ = ui_->filterSmoothing;
+  smoothing_->addItems({tr("One Euro"), tr("moving average"), tr("none")});
+  window_ = ui_->filterWindow;
+  min_cutoff_ = ui_->filterMinCutoff;
+  beta_ = ui_->filterBeta;
+  value_ = ui_->filterValue;
+}
 
-  auto* channel = new QGroupBox("Channel");
-  auto* channel_form = new QFormLayout(channel);
-  channel_form->addRow("Marker", marker_);
-  channel_form->addRow("Axis", axis_);
-  channel_form->addRow("Show", view_span_);
-  auto* smoothing = new QGroupBox("Marker smoothing (project)");
-  auto* smoothing_form = new QFormLayout(smoothing);
-  smoothing_form->addRow("Filter", smoothing_);
-  smoothing_form->addRow("Window", window_);
-  smoothing_form->addRow("Min cutoff", min_cutoff_);
-  smoothing_form->addRow("Beta", beta_);
-  auto* side = new QVBoxLayout;
-  side->addWidget(channel);
-  side->addWidget(smoothing);
-  side->addWidget(value_);
-  side->addStretch();
-  auto* side_widget = new QWidget;
-  side_widget->setLayout(side);
-  side_widget->setMaximumWidth(340);
-  auto* layout = new QHBoxLayout(this);
-  layout->addWidget(plot_, 1);
-  layout->addWidget(side_widget);
+FilterPane::~FilterPane() = default;
 
+void FilterPane::setDocument(StudioDocument* document) {
+  document_ = document;
   connect(marker_, &QComboBox::currentIndexChanged, this, &FilterPane::replot);
   connect(axis_, &QComboBox::currentIndexChanged, this, &FilterPane::replot);
   connect(view_span_, &QComboBox::currentIndexChanged, this, [this](int index) {
@@ -189,9 +146,10 @@ void FilterPane::replot() {
   }
   const std::string name = channel().toStdString();
   std::vector<PlotSeries> series;
-  series.push_back(seriesOf(document_->tracks(), name, "raw", QColor(150, 150, 160, 150)));
+  series.push_back(seriesOf(document_->tracks(), name, tr("raw"), QColor(150, 150, 160, 150)));
   series.push_back(seriesOf(document_->smoothedTracks(), name,
-                            "filtered (" + smoothing_->currentText() + ")", QColor(90, 200, 255)));
+                            tr("filtered (%1)").arg(smoothing_->currentText()),
+                            QColor(90, 200, 255)));
   plot_->setSeries(std::move(series), "px");
   // The marker's lost and filled frames, shaded.
   std::vector<PlotShade> shades;
@@ -218,13 +176,13 @@ void FilterPane::showValueAtCursor() {
   const auto filtered = document_->smoothedTracks().valueAt(document_->timeMs());
   if (!raw || !filtered) return;
   const std::size_t c = document_->tracks().channels().index(name);
-  QString text = QString("At the cursor: raw %1 px, filtered %2 px")
+  QString text = tr("At the cursor: raw %1 px, filtered %2 px")
                      .arg(raw->values[c], 0, 'f', 2)
                      .arg(filtered->values[c], 0, 'f', 2);
   const Clip& face = document_->face();
   if (!face.empty()) {
     if (auto f = face.valueAt(document_->timeMs())) {
-      text += QString("; normalized %1").arg(f->values[face.channels().index(name)], 0, 'f', 3);
+      text += tr("; normalized %1").arg(f->values[face.channels().index(name)], 0, 'f', 3);
     }
   }
   value_->setText(text);

@@ -1,17 +1,32 @@
 #include "ilme/studio/frame_view.hpp"
 
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <QWheelEvent>
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 namespace ilme::studio {
+
+namespace {
+
+constexpr double kLargestZoom = 16.0;
+
+}  // namespace
 
 FrameView::FrameView(QWidget* parent) : QWidget(parent) {
   setMinimumSize(240, 160);
   setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+  setFocusPolicy(Qt::ClickFocus);
 }
 
 void FrameView::setImage(const QImage& image) {
+  if (image.size() != image_.size()) {
+    zoom_ = 1.0;
+    centre_px_ = QPointF(image.width() / 2.0, image.height() / 2.0);
+  }
   image_ = image;
   update();
 }
@@ -26,13 +41,42 @@ void FrameView::setPlaceholder(const QString& text) {
   update();
 }
 
+void FrameView::fitToView() {
+  zoom_ = 1.0;
+  centre_px_ = QPointF(image_.width() / 2.0, image_.height() / 2.0);
+  update();
+}
+
+void FrameView::setZoom(double zoom, std::optional<QPointF> anchor_widget) {
+  if (image_.isNull()) return;
+  const double next = std::clamp(zoom, 1.0, kLargestZoom);
+  // The frame pixel under the anchor stays under it.
+  const QPointF anchor = anchor_widget.value_or(QPointF(width() / 2.0, height() / 2.0));
+  const QRectF before = imageRect();
+  const double scale_before = before.width() / image_.width();
+  const QPointF pixel = (anchor - before.topLeft()) / scale_before;
+  zoom_ = next;
+  const double fit = std::min(static_cast<double>(width()) / image_.width(),
+                              static_cast<double>(height()) / image_.height());
+  const double scale = fit * zoom_;
+  centre_px_ = pixel - (anchor - QPointF(width() / 2.0, height() / 2.0)) / scale;
+  update();
+}
+
 QRectF FrameView::imageRect() const {
   if (image_.isNull()) return {};
   const double scale = std::min(static_cast<double>(width()) / image_.width(),
-                                static_cast<double>(height()) / image_.height());
+                                static_cast<double>(height()) / image_.height()) *
+                       zoom_;
   const double w = image_.width() * scale;
   const double h = image_.height() * scale;
-  return {(width() - w) / 2.0, (height() - h) / 2.0, w, h};
+  if (zoom_ <= 1.0) return {(width() - w) / 2.0, (height() - h) / 2.0, w, h};
+  // Zoomed: centre_px_ at the widget's centre, kept so the image covers what it can.
+  double left = width() / 2.0 - centre_px_.x() * scale;
+  double top = height() / 2.0 - centre_px_.y() * scale;
+  left = w > width() ? std::clamp(left, width() - w, 0.0) : (width() - w) / 2.0;
+  top = h > height() ? std::clamp(top, height() - h, 0.0) : (height() - h) / 2.0;
+  return {left, top, w, h};
 }
 
 std::optional<QPointF> FrameView::framePixelAt(const QPointF& widget_position) const {
@@ -46,6 +90,69 @@ void FrameView::mouseDoubleClickEvent(QMouseEvent* event) {
   if (auto p = framePixelAt(event->position())) emit doubleClicked(p->x(), p->y());
 }
 
+void FrameView::mousePressEvent(QMouseEvent* event) {
+  if (zoomable_ && (event->button() == Qt::MiddleButton || event->button() == Qt::RightButton)) {
+    pan_from_ = event->position();
+    setCursor(Qt::ClosedHandCursor);
+    return;
+  }
+  event->ignore();
+}
+
+void FrameView::mouseMoveEvent(QMouseEvent* event) {
+  if (!pan_from_) {
+    event->ignore();
+    return;
+  }
+  const QRectF target = imageRect();
+  const double scale = target.width() / std::max(1, image_.width());
+  // Re-centre on the shown rectangle first, so clamping at an edge does not store a lag.
+  centre_px_ = (QPointF(width() / 2.0, height() / 2.0) - target.topLeft()) / scale;
+  centre_px_ -= (event->position() - *pan_from_) / scale;
+  pan_from_ = event->position();
+  update();
+}
+
+void FrameView::mouseReleaseEvent(QMouseEvent* event) {
+  if (!pan_from_) {
+    event->ignore();
+    return;
+  }
+  pan_from_.reset();
+  unsetCursor();
+}
+
+void FrameView::wheelEvent(QWheelEvent* event) {
+  if (!zoomable_ || image_.isNull()) {
+    event->ignore();
+    return;
+  }
+  const double steps = event->angleDelta().y() / 120.0;
+  setZoom(zoom_ * std::pow(1.25, steps), event->position());
+  event->accept();
+}
+
+void FrameView::keyPressEvent(QKeyEvent* event) {
+  if (!zoomable_) {
+    event->ignore();
+    return;
+  }
+  switch (event->key()) {
+    case Qt::Key_Plus:
+    case Qt::Key_Equal:
+      zoomIn();
+      break;
+    case Qt::Key_Minus:
+      zoomOut();
+      break;
+    case Qt::Key_0:
+      fitToView();
+      break;
+    default:
+      QWidget::keyPressEvent(event);
+  }
+}
+
 void FrameView::paintEvent(QPaintEvent*) {
   QPainter painter(this);
   painter.fillRect(rect(), QColor(24, 26, 30));
@@ -56,26 +163,63 @@ void FrameView::paintEvent(QPaintEvent*) {
     return;
   }
   const QRectF target = imageRect();
-  painter.setRenderHint(QPainter::SmoothPixmapTransform);
+  painter.setRenderHint(QPainter::SmoothPixmapTransform, zoom_ < 3.0);
   painter.drawImage(target, image_);
   painter.setRenderHint(QPainter::Antialiasing);
   const double scale = target.width() / image_.width();
   QFont font = painter.font();
   font.setPointSizeF(std::max(7.0, font.pointSizeF() * 0.85));
   painter.setFont(font);
+  const QFontMetricsF metrics(font);
+  // Marks first; then each label at the first spot around its mark that overlaps no label placed
+  // before it and no other mark (else the first spot).
+  std::vector<QRectF> taken;
+  std::vector<std::pair<QPointF, double>> circles;
   for (const FrameMark& mark : marks_) {
     const QPointF centre(target.left() + mark.x * scale, target.top() + mark.y * scale);
-    const double r = std::max(3.0, mark.radius_px * scale);
-    painter.setPen(QPen(mark.colour, 1.5));
+    const double r = std::max(5.0, mark.radius_px * scale);
+    circles.emplace_back(centre, r);
+    QPen pen(mark.colour, mark.dashed ? 2.0 : 1.5);
+    if (mark.dashed) pen.setStyle(Qt::DashLine);
+    painter.setPen(pen);
     painter.setBrush(Qt::NoBrush);
     painter.drawEllipse(centre, r, r);
-    if (!mark.label.isEmpty()) {
-      const QPointF at = centre + QPointF(r + 3.0, -r - 1.0);
-      painter.setPen(QColor(0, 0, 0, 200));
-      painter.drawText(at + QPointF(1, 1), mark.label);
-      painter.setPen(mark.colour);
-      painter.drawText(at, mark.label);
+  }
+  for (std::size_t i = 0; i < marks_.size(); ++i) {
+    const FrameMark& mark = marks_[i];
+    if (mark.label.isEmpty()) continue;
+    const auto [centre, r] = circles[i];
+    const QSizeF size(metrics.horizontalAdvance(mark.label) + 2.0, metrics.height());
+    const std::array<QPointF, 8> corners = {
+        centre + QPointF(r + 2, -r - size.height()),
+        centre + QPointF(r + 2, -size.height() / 2),
+        centre + QPointF(r + 2, r),
+        centre + QPointF(-r - 2 - size.width(), -r - size.height()),
+        centre + QPointF(-r - 2 - size.width(), -size.height() / 2),
+        centre + QPointF(-r - 2 - size.width(), r),
+        centre + QPointF(-size.width() / 2, -r - 2 - size.height()),
+        centre + QPointF(-size.width() / 2, r + 2)};
+    QRectF chosen(corners[0], size);
+    for (const QPointF& corner : corners) {
+      const QRectF box(corner, size);
+      const bool clear = std::none_of(taken.begin(), taken.end(),
+                                      [&](const QRectF& t) { return t.intersects(box); }) &&
+                         std::none_of(circles.begin(), circles.end(), [&](const auto& c) {
+                           const QRectF around(c.first - QPointF(c.second, c.second),
+                                               QSizeF(2 * c.second, 2 * c.second));
+                           return around.intersects(box);
+                         });
+      if (clear) {
+        chosen = box;
+        break;
+      }
     }
+    taken.push_back(chosen);
+    const QPointF baseline = chosen.bottomLeft() + QPointF(1.0, -metrics.descent());
+    painter.setPen(QColor(0, 0, 0, 200));
+    painter.drawText(baseline + QPointF(1, 1), mark.label);
+    painter.setPen(mark.colour);
+    painter.drawText(baseline, mark.label);
   }
 }
 

@@ -2,20 +2,28 @@
 
 #include <QApplication>
 #include <QCloseEvent>
+#include <QDesktopServices>
 #include <QFileDialog>
-#include <QHBoxLayout>
+#include <QFileInfo>
 #include <QInputDialog>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
+#include <QSignalBlocker>
+#include <QSlider>
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTabWidget>
-#include <QVBoxLayout>
+#include <QToolButton>
+#include <QUrl>
+#include <algorithm>
+#include <cmath>
 
 #include "ilme/animation/animation_file.hpp"
+#include "ilme/model/assets.hpp"
 #include "ilme/pipeline/process.hpp"
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/calibrate_pane.hpp"
@@ -26,6 +34,7 @@
 #include "ilme/studio/studio_document.hpp"
 #include "ilme/studio/timeline_widget.hpp"
 #include "ilme/studio/track_pane.hpp"
+#include "ui_main_window.h"
 
 namespace ilme::studio {
 
@@ -38,51 +47,59 @@ constexpr int kMaxRecent = 8;
 QString qpath(const fs::path& path) { return QString::fromStdString(path.string()); }
 fs::path fspath(const QString& path) { return fs::path(path.toStdString()); }
 
+// Where file dialogs start: the project's folder, else its video's, else the last one used.
+QString projectFolder(const StudioDocument& document) {
+  if (document.hasFile()) return qpath(document.file().parent_path());
+  if (document.hasProject()) return qpath(document.project().sources.video.parent_path());
+  return QSettings().value("folders/project").toString();
+}
+
+// docs/studio.md as installed (PREFIX/share/doc/ilme, beside PREFIX/share/ilme/assets), else the
+// source tree's name for it.
+fs::path studioDocsPath() {
+  std::error_code ec;
+  const fs::path assets = assetsDir();
+  if (!assets.empty()) {
+    const fs::path installed = assets.parent_path().parent_path() / "doc" / "ilme" / "studio.md";
+    if (fs::exists(installed, ec)) return installed;
+  }
+  return "docs/studio.md";
+}
+
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
       document_(new StudioDocument(this)),
+      ui_(std::make_unique<Ui::MainWindow>()),
       process_job_(new BackgroundJob(this)) {
-  resize(1440, 900);
-
-  panes_ = new QTabWidget;
-  panes_->setObjectName("panes");
-  calibrate_ = new CalibratePane(document_);
-  panes_->addTab(calibrate_, "Calibrate");
-  track_ = new TrackPane(document_);
-  panes_->addTab(track_, "Track");
-  filter_ = new FilterPane(document_);
-  panes_->addTab(filter_, "Filter");
-  map_ = new MapPane(document_);
-  panes_->addTab(map_, "Map");
-  preview_ = new PreviewPane(document_);
-
-  auto* split = new QSplitter(Qt::Horizontal);
-  split->addWidget(panes_);
-  split->addWidget(preview_);
-  split->setStretchFactor(0, 3);
-  split->setStretchFactor(1, 2);
-
-  timeline_ = new TimelineWidget(document_);
-  timeline_->setObjectName("timeline");
-  time_label_ = new QLabel;
-  time_label_->setObjectName("timeLabel");
-  time_label_->setMinimumWidth(160);
-  auto* bottom = new QHBoxLayout;
-  bottom->addWidget(timeline_, 1);
-  bottom->addWidget(time_label_);
-
-  auto* central = new QWidget;
-  auto* layout = new QVBoxLayout(central);
-  layout->addWidget(split, 1);
-  layout->addLayout(bottom);
-  setCentralWidget(central);
+  ui_->setupUi(this);
+  panes_ = ui_->panes;
+  calibrate_ = ui_->calibratePane;
+  track_ = ui_->trackPane;
+  filter_ = ui_->filterPane;
+  map_ = ui_->mapPane;
+  preview_ = ui_->previewPane;
+  timeline_ = ui_->timeline;
+  time_label_ = ui_->timeLabel;
+  recent_menu_ = ui_->menuRecent;
+  export_action_ = ui_->actionExport;
+  for (auto* pane : std::initializer_list<QWidget*>{calibrate_, track_, filter_, map_}) {
+    pane->setAutoFillBackground(false);
+  }
+  calibrate_->setDocument(document_);
+  track_->setDocument(document_);
+  filter_->setDocument(document_);
+  map_->setDocument(document_);
+  preview_->setDocument(document_);
+  timeline_->setDocument(document_);
+  ui_->mainSplitter->setStretchFactor(0, 3);
+  ui_->mainSplitter->setStretchFactor(1, 2);
 
   process_progress_ = new QProgressBar;
   process_progress_->setMaximumWidth(260);
   process_progress_->setVisible(false);
-  process_cancel_ = new QPushButton("Cancel");
+  process_cancel_ = new QPushButton(tr("Cancel"));
   process_cancel_->setVisible(false);
   statusBar()->addPermanentWidget(process_progress_);
   statusBar()->addPermanentWidget(process_cancel_);
@@ -90,79 +107,221 @@ MainWindow::MainWindow(QWidget* parent)
   connect(process_job_, &BackgroundJob::progress, this, &MainWindow::showJobProgress);
 
   buildMenus();
+  wireTimeline();
   connect(document_, &StudioDocument::modifiedChanged, this, &MainWindow::updateTitle);
   connect(document_, &StudioDocument::projectChanged, this, [this] {
     updateTitle();
     updateTimeLabel();
     // Export what `ilme process` wrote for this project, if it has been processed before.
     animation_file_.clear();
+    stale_on_open_.clear();
+    processed_version_ = document_->inputsVersion();
     if (document_->hasProject() && !document_->project().file.empty()) {
       const fs::path processed = pipeline::defaultAnimationFile(document_->project());
-      if (fs::exists(processed)) animation_file_ = processed;
+      if (fs::exists(processed)) {
+        animation_file_ = processed;
+        std::error_code ec;
+        const auto made = fs::last_write_time(processed, ec);
+        const std::pair<fs::path, const char*> inputs[] = {
+            {document_->project().file, QT_TR_NOOP("the project file")},
+            {document_->calibrationPath(), QT_TR_NOOP("the calibration")},
+            {document_->tracksPath(), QT_TR_NOOP("the tracks")}};
+        for (const auto& [file, what] : inputs) {
+          std::error_code missing;
+          if (!ec && fs::exists(file, missing) && fs::last_write_time(file, missing) > made) {
+            stale_on_open_ = tr("%1 is newer than the processed animation").arg(tr(what));
+            break;
+          }
+        }
+      }
     }
     export_action_->setEnabled(!animation_file_.empty());
   });
   connect(document_, &StudioDocument::timeChanged, this, &MainWindow::updateTimeLabel);
-  connect(document_, &StudioDocument::problem, this,
-          [this](const QString& text) { showError("Cannot show this part of the project", text); });
+  connect(document_, &StudioDocument::problem, this, [this](const QString& text) {
+    showError(tr("Cannot show this part of the project"), text);
+  });
   auto show_message = [this](const QString& text) { statusBar()->showMessage(text, 8000); };
   connect(calibrate_, &CalibratePane::message, this, show_message);
   connect(track_, &TrackPane::message, this, show_message);
   connect(map_, &MapPane::message, this, show_message);
   connect(preview_, &PreviewPane::message, this, show_message);
+  connect(timeline_, &TimelineWidget::message, this, show_message);
+  preview_->setStaleCheck([this] { return staleReason(); });
   head_ = new HeadLoader(document_, this);
   connect(head_, &HeadLoader::message, this, show_message);
   connect(head_, &HeadLoader::failed, this, [this](const QString& text) {
-    showError("Cannot estimate the head rotation", text +
-                                                       "\nThe face still animates; fix or "
-                                                       "remove the sensor log in the project.");
+    showError(tr("Cannot estimate the head rotation"),
+              text + "\n" +
+                  tr("The face still animates; fix or remove the sensor log in the "
+                     "project."));
   });
+  restoreLayout();
   updateTitle();
   updateTimeLabel();
-  statusBar()->showMessage("Open a project or make one from a video (File menu) to begin.");
+  statusBar()->showMessage(tr("Open a project or make one from a video (File menu) to begin."));
 }
 
 MainWindow::~MainWindow() = default;
 
+// The window's size and place and the splitter between the panes and the preview, as the user
+// left them.
+void MainWindow::restoreLayout() {
+  QSettings settings;
+  if (!restoreGeometry(settings.value("window/geometry").toByteArray())) resize(1440, 900);
+  ui_->mainSplitter->restoreState(settings.value("window/splitter").toByteArray());
+  panes_->setCurrentIndex(std::clamp(settings.value("window/pane", 0).toInt(), 0, 3));
+}
+
+void MainWindow::saveLayout() {
+  QSettings settings;
+  settings.setValue("window/geometry", saveGeometry());
+  settings.setValue("window/splitter", ui_->mainSplitter->saveState());
+  settings.setValue("window/pane", panes_->currentIndex());
+}
+
 void MainWindow::buildMenus() {
-  QMenu* file = menuBar()->addMenu("&File");
-  file->addAction("&New project from video…", QKeySequence::New, this, [this] {
+  connect(ui_->actionNew, &QAction::triggered, this, [this] {
     if (!maybeSave()) return;
     const QString video = QFileDialog::getOpenFileName(
-        this, "New project from video", {}, "Videos (*.mp4 *.mov *.m4v *.mkv *.avi);;All (*)");
-    if (!video.isEmpty()) newProjectFromVideo(fspath(video));
+        this, tr("New project from video"), QSettings().value("folders/video").toString(),
+        tr("Videos (*.mp4 *.mov *.m4v *.mkv *.avi);;All (*)"));
+    if (video.isEmpty()) return;
+    QSettings().setValue("folders/video", QFileInfo(video).absolutePath());
+    newProjectFromVideo(fspath(video));
   });
-  file->addAction("&Open project…", QKeySequence::Open, this, [this] {
+  connect(ui_->actionOpen, &QAction::triggered, this, [this] {
     if (!maybeSave()) return;
-    const QString project =
-        QFileDialog::getOpenFileName(this, "Open project", {}, "Ilme projects (*.json);;All (*)");
+    const QString project = QFileDialog::getOpenFileName(
+        this, tr("Open project"), QSettings().value("folders/project").toString(),
+        tr("Ilme projects (*.json);;All (*)"));
     if (!project.isEmpty()) openProject(fspath(project));
   });
-  recent_menu_ = file->addMenu("Open &recent");
   connect(recent_menu_, &QMenu::aboutToShow, this, &MainWindow::fillRecentMenu);
-  file->addSeparator();
-  file->addAction("&Save", QKeySequence::Save, this, [this] { save(); });
-  file->addAction("Save &as…", QKeySequence::SaveAs, this, [this] {
-    const QString target =
-        QFileDialog::getSaveFileName(this, "Save project as", {}, "Ilme projects (*.json)");
+  connect(ui_->actionSave, &QAction::triggered, this, [this] { save(); });
+  connect(ui_->actionSaveAs, &QAction::triggered, this, [this] {
+    const QString target = QFileDialog::getSaveFileName(
+        this, tr("Save project as"), projectFolder(*document_), tr("Ilme projects (*.json)"));
     if (!target.isEmpty()) saveProjectAs(fspath(target));
   });
-  file->addSeparator();
-  file->addAction("&Process all takes…", QKeySequence(Qt::CTRL | Qt::Key_P), this,
-                  &MainWindow::processAllTakes);
-  export_action_ = file->addAction("&Export takes…", QKeySequence(Qt::CTRL | Qt::Key_E), this,
-                                   &MainWindow::chooseExport);
+  connect(ui_->actionProcess, &QAction::triggered, this, &MainWindow::processAllTakes);
+  connect(ui_->actionExport, &QAction::triggered, this, &MainWindow::chooseExport);
   export_action_->setEnabled(false);
-  export_action_->setToolTip(
-      "Process all takes first: this writes its animation file as glTF, "
-      "BVH, CSV or Live Link Face CSV");
-  file->addSeparator();
-  file->addAction("&Quit", QKeySequence::Quit, this, &QWidget::close);
+  connect(ui_->actionQuit, &QAction::triggered, this, &QWidget::close);
+  connect(ui_->actionFrameHead, &QAction::triggered, preview_, &PreviewPane::frameHead);
+  connect(ui_->actionResetLayout, &QAction::triggered, this, [this] {
+    QSettings().remove("window");
+    ui_->mainSplitter->setSizes({width() * 3 / 5, width() * 2 / 5});
+    resize(1440, 900);
+  });
+  connect(ui_->actionShortcuts, &QAction::triggered, this, &MainWindow::showShortcuts);
+  connect(ui_->actionDocs, &QAction::triggered, this, [this] {
+    const QString docs = QString::fromStdString(studioDocsPath().string());
+    if (!QDesktopServices::openUrl(QUrl::fromLocalFile(docs))) {
+      statusBar()->showMessage(tr("The studio's documentation is %1").arg(docs), 15000);
+    }
+  });
+  connect(ui_->actionAbout, &QAction::triggered, this, &MainWindow::showAbout);
+}
+
+void MainWindow::wireTimeline() {
+  connect(ui_->previousSpan, &QToolButton::clicked, timeline_, &TimelineWidget::goToPreviousSpan);
+  connect(ui_->nextSpan, &QToolButton::clicked, timeline_, &TimelineWidget::goToNextSpan);
+  ui_->previousSpan->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Left));
+  ui_->nextSpan->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Right));
+  connect(ui_->timeBox, &QLineEdit::returnPressed, this, &MainWindow::goToTypedTime);
+  connect(ui_->timelineFit, &QToolButton::clicked, timeline_, &TimelineWidget::fit);
+  connect(ui_->timelineZoom, &QSlider::valueChanged, timeline_,
+          [this](int value) { timeline_->setZoomLevel(value / 100.0); });
+  connect(timeline_, &TimelineWidget::zoomChanged, this, [this](double level) {
+    const QSignalBlocker quiet(ui_->timelineZoom);
+    ui_->timelineZoom->setValue(static_cast<int>(std::lround(level * 100.0)));
+  });
+}
+
+// "12.5", "12.5 s", "1:02.5" are times; "#310" or "f310" a frame (1-based, as the label shows).
+void MainWindow::goToTypedTime() {
+  if (!document_->hasProject()) return;
+  QString text = ui_->timeBox->text().trimmed().toLower();
+  bool ok = false;
+  if (text.startsWith('#') || text.startsWith('f')) {
+    const int frame = text.mid(1).trimmed().toInt(&ok);
+    const auto& times = document_->frameTimesMs();
+    if (ok && frame >= 1 && static_cast<std::size_t>(frame) <= times.size()) {
+      document_->setTimeMs(times[static_cast<std::size_t>(frame - 1)]);
+      return;
+    }
+    statusBar()->showMessage(tr("There is no frame %1: the recording has frames 1 to %2")
+                                 .arg(text.mid(1))
+                                 .arg(times.size()),
+                             8000);
+    return;
+  }
+  if (text.endsWith('s')) text.chop(1);
+  double seconds = 0.0;
+  const QStringList parts = text.trimmed().split(':');
+  ok = !parts.isEmpty() && parts.size() <= 2;
+  for (const QString& part : parts) {
+    bool number = false;
+    seconds = seconds * 60.0 + part.toDouble(&number);
+    ok = ok && number;
+  }
+  if (!ok || seconds < 0.0) {
+    statusBar()->showMessage(
+        tr("'%1' is neither a time (12.5 or 1:02.5) nor a frame (#310)").arg(ui_->timeBox->text()),
+        8000);
+    return;
+  }
+  document_->setTimeMs(std::llround(seconds * 1000.0));
+}
+
+void MainWindow::showShortcuts() {
+  const QString text = tr(
+      "<table>"
+      "<tr><td><b>Space</b></td><td>Play / Pause</td></tr>"
+      "<tr><td><b>Left / Right</b></td><td>one frame back / on (timeline focused)</td></tr>"
+      "<tr><td><b>Page Up / Down</b></td><td>one second back / on</td></tr>"
+      "<tr><td><b>Home / End</b></td><td>the start / end</td></tr>"
+      "<tr><td><b>Ctrl+Shift+Left / Right</b></td><td>previous / next span (take, "
+      "calibration pose, lost or filled stretch)</td></tr>"
+      "<tr><td><b>Ctrl+wheel</b></td><td>zoom the timeline at the mouse; the wheel alone "
+      "scrolls it</td></tr>"
+      "<tr><td><b>Drag with Shift</b></td><td>on the timeline: make a take; drag a take's edge "
+      "to move it; double-click a take to name it; Delete removes the take at the cursor</td></tr>"
+      "<tr><td><b>Ctrl+1 / 2 / 3</b></td><td>neutral / minimum / maximum expression at the "
+      "cursor (Calibrate)</td></tr>"
+      "<tr><td><b>Wheel, + / - / 0</b></td><td>zoom a frame view; middle or right drag "
+      "pans</td></tr>"
+      "<tr><td><b>F</b></td><td>frame the head in the preview; left drag orbits, middle drag "
+      "pans, the wheel zooms</td></tr>"
+      "<tr><td><b>Ctrl+N / O / S</b></td><td>new project from a video / open / save</td></tr>"
+      "<tr><td><b>Ctrl+P / E</b></td><td>Process all takes / Export takes</td></tr>"
+      "</table>");
+  auto* box = new QMessageBox(QMessageBox::Information, tr("Keyboard shortcuts"), text,
+                              QMessageBox::Ok, this);
+  box->setObjectName("shortcutsBox");
+  box->setTextFormat(Qt::RichText);
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->open();
+}
+
+void MainWindow::showAbout() {
+  auto* box = new QMessageBox(
+      QMessageBox::Information, tr("About Ilme studio"),
+      tr("<b>Ilme studio %1</b><p>Facial motion capture for indie game developers: markers on "
+         "the face, a helmet phone's video and sensors, a game character's bones.</p><p>The "
+         "documentation: %2</p>")
+          .arg(QApplication::applicationVersion(),
+               QString::fromStdString(studioDocsPath().string()).toHtmlEscaped()),
+      QMessageBox::Ok, this);
+  box->setObjectName("aboutBox");
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->open();
 }
 
 void MainWindow::updateTitle() {
-  const QString name = document_->hasProject() ? document_->displayName() : "no project";
-  setWindowTitle(name + "[*] — Ilme studio");
+  const QString name = document_->hasProject() ? document_->displayName() : tr("no project");
+  setWindowTitle(tr("%1[*] — Ilme studio").arg(name));
   setWindowModified(document_->isModified());
 }
 
@@ -172,7 +331,7 @@ void MainWindow::updateTimeLabel() {
     return;
   }
   const std::int64_t t = document_->timeMs();
-  time_label_->setText(QString("%1 s  frame %2 / %3")
+  time_label_->setText(tr("%1 s  frame %2 / %3")
                            .arg(static_cast<double>(t) / 1000.0, 0, 'f', 3)
                            .arg(document_->frameIndexAt(t) + 1)
                            .arg(document_->frameTimesMs().size()));
@@ -190,11 +349,12 @@ bool MainWindow::openProject(const fs::path& file) {
   try {
     document_->open(file);
   } catch (const std::exception& error) {
-    showError("Cannot open the project", QString::fromStdString(error.what()));
+    showError(tr("Cannot open the project"), QString::fromStdString(error.what()));
     return false;
   }
   rememberRecent(document_->file());
-  statusBar()->showMessage("Opened " + qpath(document_->file()), 5000);
+  QSettings().setValue("folders/project", qpath(document_->file().parent_path()));
+  statusBar()->showMessage(tr("Opened %1").arg(qpath(document_->file())), 5000);
   return true;
 }
 
@@ -202,11 +362,12 @@ bool MainWindow::newProjectFromVideo(const fs::path& video) {
   try {
     document_->newFromVideo(video);
   } catch (const std::exception& error) {
-    showError("Cannot make a project from this video", QString::fromStdString(error.what()));
+    showError(tr("Cannot make a project from this video"), QString::fromStdString(error.what()));
     return false;
   }
   statusBar()->showMessage(
-      "New project on " + qpath(video) + ": pick the three expressions and calibrate, then save it",
+      tr("New project on %1: pick the three expressions and calibrate, then save it")
+          .arg(qpath(video)),
       8000);
   return true;
 }
@@ -216,21 +377,22 @@ bool MainWindow::saveProjectAs(const fs::path& file) {
   try {
     document_->saveAs(file);
   } catch (const std::exception& error) {
-    showError("Cannot save the project", QString::fromStdString(error.what()) +
-                                             "\nPick another folder or free some disk space.");
+    showError(tr("Cannot save the project"),
+              QString::fromStdString(error.what()) + "\n" +
+                  tr("Pick another folder or free some disk space."));
     return false;
   }
   rememberRecent(document_->file());
   updateTitle();
-  statusBar()->showMessage("Saved " + qpath(document_->file()), 5000);
+  statusBar()->showMessage(tr("Saved %1").arg(qpath(document_->file())), 5000);
   return true;
 }
 
 bool MainWindow::save() {
   if (!document_->hasProject()) return false;
   if (document_->hasFile()) return saveProjectAs(document_->file());
-  const QString target =
-      QFileDialog::getSaveFileName(this, "Save project", {}, "Ilme projects (*.json)");
+  const QString target = QFileDialog::getSaveFileName(
+      this, tr("Save project"), projectFolder(*document_), tr("Ilme projects (*.json)"));
   return !target.isEmpty() && saveProjectAs(fspath(target));
 }
 
@@ -243,16 +405,18 @@ bool MainWindow::maybeSave() {
   const QMessageBox::StandardButton answer =
       prompt_
           ? prompt_()
-          : QMessageBox::question(
-                this, "Unsaved changes",
-                "The project '" + document_->displayName() + "' has unsaved changes. Save them?",
-                QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+          : QMessageBox::question(this, tr("Unsaved changes"),
+                                  tr("The project '%1' has unsaved changes. Save them?")
+                                      .arg(document_->displayName()),
+                                  QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel,
+                                  QMessageBox::Save);
   if (answer == QMessageBox::Save) return save();
   return answer == QMessageBox::Discard;
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
   if (maybeSave()) {
+    saveLayout();
     event->accept();
   } else {
     event->ignore();
@@ -271,7 +435,7 @@ void MainWindow::rememberRecent(const fs::path& file) {
 void MainWindow::fillRecentMenu() {
   recent_menu_->clear();
   const QStringList recent = QSettings().value("recent_projects").toStringList();
-  if (recent.isEmpty()) recent_menu_->addAction("(none yet)")->setEnabled(false);
+  if (recent.isEmpty()) recent_menu_->addAction(tr("(none yet)"))->setEnabled(false);
   for (const QString& file : recent) {
     recent_menu_->addAction(file, this, [this, file] {
       if (maybeSave()) openProject(fspath(file));
@@ -289,9 +453,9 @@ void MainWindow::chooseExport() {
   if (animation_file_.empty()) return;
   QString filter;
   const QString target = QFileDialog::getSaveFileName(
-      this, "Export takes", {},
-      "glTF binary, every take (*.glb);;BVH, one take (*.bvh);;CSV, every take (*.csv);;"
-      "Live Link Face CSV, one take (*.csv)",
+      this, tr("Export takes"), projectFolder(*document_),
+      tr("glTF binary, every take (*.glb);;BVH, one take (*.bvh);;CSV, every take (*.csv);;"
+         "Live Link Face CSV, one take (*.csv)"),
       &filter);
   if (target.isEmpty()) return;
   exporter::ExportFormat format = exporter::ExportFormat::glb;
@@ -306,21 +470,62 @@ void MainWindow::chooseExport() {
         names << QString::fromStdString(t.name);
       }
     } catch (const std::exception& error) {
-      showError("Cannot export", QString::fromStdString(error.what()));
+      showError(tr("Cannot export"), QString::fromStdString(error.what()));
       return;
     }
     bool chosen = false;
-    take = QInputDialog::getItem(this, "Export takes", "This format holds one take:", names, 0,
-                                 false, &chosen)
+    take = QInputDialog::getItem(this, tr("Export takes"), tr("This format holds one take:"), names,
+                                 0, false, &chosen)
                .toStdString();
     if (!chosen) return;
   }
   exportTakes(fspath(target), format, take);
 }
 
+QString MainWindow::staleReason() const {
+  if (animation_file_.empty()) return {};
+  if (processed_version_ != document_->inputsVersion()) {
+    return tr("the project changed after it was processed");
+  }
+  return stale_on_open_;
+}
+
+void MainWindow::setStaleResultsPrompt(
+    std::function<QMessageBox::StandardButton(const QString&)> prompt) {
+  stale_prompt_ = std::move(prompt);
+}
+
+void MainWindow::setOutputFolderPrompt(std::function<QString()> prompt) {
+  output_prompt_ = std::move(prompt);
+}
+
 bool MainWindow::exportTakes(const fs::path& output, exporter::ExportFormat format,
                              const std::string& take) {
   if (animation_file_.empty()) return false;
+  const QString stale = staleReason();
+  if (!stale.isEmpty()) {
+    const QString question =
+        tr("The processed animation is out of date: %1. Process all takes first, then export?")
+            .arg(stale);
+    const QMessageBox::StandardButton answer =
+        stale_prompt_
+            ? stale_prompt_(question)
+            : QMessageBox::question(this, tr("Out-of-date animation"), question,
+                                    QMessageBox::Yes | QMessageBox::No | QMessageBox::Cancel,
+                                    QMessageBox::Yes);
+    if (answer == QMessageBox::Cancel) return false;
+    if (answer == QMessageBox::Yes) {
+      statusBar()->showMessage(
+          tr("Processing first: the animation was out of date (%1)").arg(stale));
+      after_process_ = [this, output, format, take] { exportTakes(output, format, take); };
+      processAllTakes();
+      if (!process_job_->isRunning()) {
+        after_process_ = nullptr;
+        return false;
+      }
+      return true;
+    }
+  }
   exporter::ExportRequest request;
   request.animation = animation_file_;
   request.format = format;
@@ -329,10 +534,12 @@ bool MainWindow::exportTakes(const fs::path& output, exporter::ExportFormat form
   request.all_takes = take.empty();
   try {
     const exporter::ExportSummary summary = exporter::exportAnimation(request);
-    statusBar()->showMessage(
-        "Exported " + qpath(output) + ": " + QString::fromStdString(summary.brief()), 10000);
+    QString text =
+        tr("Exported %1: %2").arg(qpath(output), QString::fromStdString(summary.brief()));
+    if (!stale.isEmpty()) text += tr(" (out of date: %1)").arg(stale);
+    statusBar()->showMessage(text, 10000);
   } catch (const std::exception& error) {
-    showError("Cannot export", QString::fromStdString(error.what()));
+    showError(tr("Cannot export"), QString::fromStdString(error.what()));
     return false;
   }
   return true;
@@ -340,41 +547,93 @@ bool MainWindow::exportTakes(const fs::path& output, exporter::ExportFormat form
 
 void MainWindow::processAllTakes() {
   if (!document_->hasProject() || process_job_->isRunning()) return;
-  if (document_->isModified() || !document_->hasFile()) {
-    statusBar()->showMessage("Saving the project first: processing reads it from disk");
-    if (!save()) return;
+  // The first time, where to write (then remembered in the project's `output`).
+  if (document_->project().output_dir.empty()) {
+    QString folder;
+    if (output_prompt_) {
+      folder = output_prompt_();
+    } else {
+      const QString suggested = document_->hasFile()
+                                    ? qpath(pipeline::defaultOutputFolder(document_->project()))
+                                    : projectFolder(*document_);
+      folder = QFileDialog::getExistingDirectory(
+          this, tr("Process all takes: the folder for the animation files"), suggested);
+    }
+    if (folder.isEmpty()) {
+      statusBar()->showMessage(tr("Processing needs an output folder: nothing was processed"),
+                               8000);
+      return;
+    }
+    document_->setOutputFolder(fspath(folder));
   }
+  // Without takes, the recording after the calibration poses becomes the take "full".
+  const pipeline::Project& held = document_->project();
+  QString made_take;
+  if (!held.cut_list_file && held.inline_cuts.takes.empty() && document_->calibration()) {
+    const pipeline::Take take = takeAfterCalibration(
+        document_->expressionTimesMs(),
+        std::max<std::int64_t>(document_->videoInfo().duration_ms, document_->durationMs() + 1));
+    if (take.start_ms > 0) {
+      try {
+        document_->setTakes({{take}});
+        made_take = tr("; no takes were given, so the take 'full' starts after the calibration "
+                       "poses, at %1 s (change it on the timeline)")
+                        .arg(static_cast<double>(take.start_ms) / 1000.0, 0, 'f', 2);
+      } catch (const std::exception&) {
+        // Keep the whole recording; processProject names any problem with the cut list.
+      }
+    }
+  }
+  if (document_->isModified() || !document_->hasFile()) {
+    statusBar()->showMessage(tr("Saving the project first: processing reads it from disk"));
+    if (!save()) {
+      after_process_ = nullptr;
+      return;
+    }
+  }
+  const std::uint64_t version = document_->inputsVersion();
   const pipeline::Project project = document_->project();
   auto summary = std::make_shared<pipeline::ProcessSummary>();
   process_progress_->setVisible(true);
   process_cancel_->setVisible(true);
   process_progress_->setValue(0);
-  statusBar()->showMessage("Processing every take of " + document_->displayName() + "…");
+  statusBar()->showMessage(tr("Processing every take of %1…").arg(document_->displayName()) +
+                           made_take);
   connect(
       process_job_, &BackgroundJob::finished, this,
-      [this, summary](BackgroundJob::Outcome outcome, const QString& message) {
+      [this, summary, version, made_take](BackgroundJob::Outcome outcome, const QString& message) {
         process_progress_->setVisible(false);
         process_cancel_->setVisible(false);
+        std::function<void()> then = std::move(after_process_);
+        after_process_ = nullptr;
         if (outcome == BackgroundJob::Outcome::done) {
-          const QString done = QString("Processed %1 takes into %2 (%3 s)")
+          const QString done = tr("Processed %1 takes into %2 (%3 s)")
                                    .arg(summary->takes.size())
                                    .arg(qpath(summary->animation_file))
-                                   .arg(summary->seconds, 0, 'f', 1);
+                                   .arg(summary->seconds, 0, 'f', 1) +
+                               made_take;
           statusBar()->showMessage(done);
           animation_file_ = summary->animation_file;
+          processed_version_ = version;
+          stale_on_open_.clear();
           export_action_->setEnabled(true);
           QStringList lines;
           for (const std::string& line : summary->lines()) lines << QString::fromStdString(line);
-          auto* box = new QMessageBox(QMessageBox::Information, "Processed all takes", done,
-                                      QMessageBox::Ok, this);
-          box->setObjectName("processSummary");
-          box->setDetailedText(lines.join("\n"));
-          box->setAttribute(Qt::WA_DeleteOnClose);
-          box->open();
+          if (then) {
+            then();  // the export that asked for processing
+          } else {
+            auto* box = new QMessageBox(QMessageBox::Information, tr("Processed all takes"), done,
+                                        QMessageBox::Ok, this);
+            box->setObjectName("processSummary");
+            box->setDetailedText(lines.join("\n"));
+            box->setAttribute(Qt::WA_DeleteOnClose);
+            box->open();
+          }
         } else if (outcome == BackgroundJob::Outcome::cancelled) {
-          statusBar()->showMessage("Processing cancelled; the output folder is as it was", 8000);
+          statusBar()->showMessage(tr("Processing cancelled; the output folder is as it was"),
+                                   8000);
         } else {
-          showError("Processing failed", message);
+          showError(tr("Processing failed"), message);
         }
       },
       Qt::SingleShotConnection);

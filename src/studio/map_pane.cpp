@@ -1,14 +1,12 @@
 #include "ilme/studio/map_pane.hpp"
 
 #include <QGridLayout>
-#include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
-#include <QScrollArea>
-#include <QVBoxLayout>
 
 #include "ilme/studio/control_stick_widget.hpp"
 #include "ilme/studio/studio_document.hpp"
+#include "ui_map_pane.h"
 
 namespace ilme::studio {
 
@@ -18,28 +16,18 @@ constexpr int kColumns = 4;
 
 }  // namespace
 
-MapPane::MapPane(StudioDocument* document, QWidget* parent) : QWidget(parent), document_(document) {
+MapPane::MapPane(QWidget* parent) : QWidget(parent), ui_(std::make_unique<Ui::MapPane>()) {
+  ui_->setupUi(this);
   setObjectName("mapPane");
-  auto* sticks = new QWidget;
-  grid_ = new QGridLayout(sticks);
-  grid_->setSpacing(6);
-  auto* scroll = new QScrollArea;
-  scroll->setWidgetResizable(true);
-  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  scroll->setWidget(sticks);
-  info_ = new QLabel;
-  info_->setObjectName("mapInfo");
-  info_->setWordWrap(true);
-  auto* save = new QPushButton("Save rig");
-  save->setObjectName("saveRig");
-  save->setToolTip("Write the rig profile with these scales beside the project");
-  auto* top = new QHBoxLayout;
-  top->addWidget(info_, 1);
-  top->addWidget(save);
-  auto* layout = new QVBoxLayout(this);
-  layout->addLayout(top);
-  layout->addWidget(scroll, 1);
+  grid_ = ui_->sticksGrid;
+  info_ = ui_->mapInfo;
+}
 
+MapPane::~MapPane() = default;
+
+void MapPane::setDocument(StudioDocument* document) {
+  document_ = document;
+  QPushButton* save = ui_->saveRig;
   connect(save, &QPushButton::clicked, this, &MapPane::saveRig);
   connect(document_, &StudioDocument::projectChanged, this, &MapPane::buildSticks);
   connect(document_, &StudioDocument::timeChanged, this, &MapPane::showValues);
@@ -75,12 +63,13 @@ void MapPane::buildSticks() {
               document_->setBoneScale(name, scale);
             });
   }
-  QString text = QString("Rig '%1': %2 marker-driven bones")
+  QString text = tr("Rig '%1': %2 marker-driven bones")
                      .arg(QString::fromStdString(rig.name))
                      .arg(sticks_.size());
   if (!head_bones.isEmpty()) {
-    text += "; " + head_bones.join(", ") + (head_bones.size() == 1 ? " follows" : " follow") +
-            " the head sensors";
+    text += (head_bones.size() == 1 ? tr("; %1 follows the head sensors")
+                                    : tr("; %1 follow the head sensors"))
+                .arg(head_bones.join(", "));
   }
   info_->setText(text);
   showValues();
@@ -110,10 +99,11 @@ void MapPane::showValues() {
 void MapPane::saveRig() {
   try {
     document_->saveRig();
-    emit message("Saved the rig to " + QString::fromStdString(document_->rigPath().string()));
+    emit message(
+        tr("Saved the rig to %1").arg(QString::fromStdString(document_->rigPath().string())));
   } catch (const std::exception& error) {
-    emit message(QString("Cannot save the rig: %1; pick a writable folder for the project")
-                     .arg(error.what()));
+    emit message(
+        tr("Cannot save the rig: %1; pick a writable folder for the project").arg(error.what()));
   }
 }
 

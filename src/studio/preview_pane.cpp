@@ -1,15 +1,19 @@
 #include "ilme/studio/preview_pane.hpp"
 
 #include <QAudioOutput>
-#include <QHBoxLayout>
+#include <QCheckBox>
 #include <QLabel>
 #include <QMediaPlayer>
+#include <QMouseEvent>
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QTimer>
+#include <QToolButton>
 #include <QUrl>
-#include <QVBoxLayout>
+#include <QWheelEvent>
+#include <algorithm>
 #include <cmath>
+#include <glm/geometric.hpp>
 
 #include "ilme/character/character.hpp"
 #include "ilme/media/audio_track.hpp"
@@ -17,6 +21,7 @@
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
 #include "ilme/studio/studio_document.hpp"
+#include "ui_preview_pane.h"
 
 namespace ilme::studio {
 
@@ -26,44 +31,80 @@ constexpr int kTickMs = 15;  // the preview's refresh while playing (~66 Hz)
 // Playing longer than this without the player reporting a position near where it started means
 // the audio is not playing: go on silently.
 constexpr double kAudioStartLimitMs = 1500.0;
+constexpr double kOrbitDegPerPx = 0.4;
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kLargestSide = 1600;  // px; a larger view shows the image scaled up
 
-preview::RenderOptions previewView() {
-  preview::RenderOptions view;
-  view.width_px = 480;
-  view.height_px = 560;  // portrait, as the pane beside the others
-  return view;
-}
+double radians(double deg) { return deg * kPi / 180.0; }
 
 }  // namespace
 
-PreviewPane::PreviewPane(StudioDocument* document, QWidget* parent)
+PreviewPane::PreviewPane(QWidget* parent)
     : QWidget(parent),
-      document_(document),
+      ui_(std::make_unique<Ui::PreviewPane>()),
       timer_(new QTimer(this)),
       audio_job_(new BackgroundJob(this)) {
+  ui_->setupUi(this);
   setObjectName("previewPane");
-  view_ = new FrameView;
-  view_->setObjectName("previewImage");
-  view_->setPlaceholder("The animated head appears here.");
-  play_ = new QPushButton("Play");
-  play_->setObjectName("playButton");
-  play_->setToolTip("Play the recording's audio from the cursor with the animated head (Space)");
+  view_ = ui_->previewImage;
+  view_->setPlaceholder(tr("The animated head appears here."));
+  view_->setToolTip(tr("Left drag orbits, middle drag pans, the wheel zooms; F frames the head"));
+  view_->installEventFilter(this);
+  play_ = ui_->playButton;
   play_->setShortcut(Qt::Key_Space);
-  info_ = new QLabel;
-  info_->setObjectName("previewInfo");
-  info_->setWordWrap(true);
-  auto* controls = new QHBoxLayout;
-  controls->addWidget(play_);
-  controls->addWidget(info_, 1);
-  auto* layout = new QVBoxLayout(this);
-  layout->addWidget(new QLabel("<b>Preview</b>"));
-  layout->addWidget(view_, 1);
-  layout->addLayout(controls);
-
+  info_ = ui_->previewInfo;
+  resize_timer_ = new QTimer(this);
+  resize_timer_->setSingleShot(true);
+  resize_timer_->setInterval(120);
+  connect(resize_timer_, &QTimer::timeout, this, [this] {
+    if (fixed_size_ || !renderer_) return;
+    const int w = std::clamp(view_->width(), 16, kLargestSide);
+    const int h = std::clamp(view_->height(), 16, kLargestSide);
+    if (w == renderer_->options().width_px && h == renderer_->options().height_px) return;
+    makeRenderer(w, h);
+    render();
+  });
+  connect(ui_->cameraFront, &QToolButton::clicked, this, [this] { setView(View::front); });
+  connect(ui_->cameraThreeQuarter, &QToolButton::clicked, this,
+          [this] { setView(View::three_quarter); });
+  connect(ui_->cameraSide, &QToolButton::clicked, this, [this] { setView(View::side); });
+  connect(ui_->cameraFrame, &QToolButton::clicked, this, &PreviewPane::frameHead);
+  connect(ui_->cameraFollow, &QCheckBox::toggled, this, [this](bool on) {
+    if (on) frameHead();
+  });
   timer_->setInterval(kTickMs);
   timer_->setTimerType(Qt::PreciseTimer);
   connect(timer_, &QTimer::timeout, this, &PreviewPane::tick);
   connect(play_, &QPushButton::clicked, this, [this] { playing_ ? pause() : play(); });
+  makeRenderer(480, 480);
+}
+
+void PreviewPane::makeRenderer(int width_px, int height_px) {
+  preview::RenderOptions view;
+  view.width_px = width_px;
+  view.height_px = height_px;
+  try {
+    renderer_ = std::make_unique<preview::HeadRenderer>(view);
+    bound_bones_.clear();
+    if (!framed_) {
+      frameHead();
+    } else {
+      applyCamera();
+    }
+  } catch (const std::exception& error) {
+    renderer_.reset();
+    view_->setPlaceholder(tr("The preview cannot render: %1").arg(error.what()));
+  }
+}
+
+void PreviewPane::setRenderSize(int width_px, int height_px) {
+  fixed_size_ = true;
+  makeRenderer(width_px, height_px);
+  render();
+}
+
+void PreviewPane::setDocument(StudioDocument* document) {
+  document_ = document;
   connect(document_, &StudioDocument::timeChanged, this, &PreviewPane::render);
   for (auto signal : {&StudioDocument::projectChanged, &StudioDocument::tracksChanged,
                       &StudioDocument::calibrationChanged, &StudioDocument::filtersChanged,
@@ -89,66 +130,181 @@ PreviewPane::PreviewPane(StudioDocument* document, QWidget* parent)
               audio_problem_ = text;
             }
           });
-  try {
-    renderer_ = std::make_unique<preview::HeadRenderer>(previewView());
-  } catch (const std::exception& error) {
-    view_->setPlaceholder(QString("The preview cannot render: %1").arg(error.what()));
-  }
   render();
 }
 
 PreviewPane::~PreviewPane() = default;
 
-void PreviewPane::render() {
+// The camera on its orbit: yaw about the head's up axis, pitch above the face's level.
+void PreviewPane::applyCamera() {
   if (!renderer_) return;
+  const double yaw = radians(yaw_deg_);
+  const double pitch = radians(pitch_deg_);
+  const glm::dvec3 direction(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                             std::cos(yaw) * std::cos(pitch));
+  renderer_->setCamera(target_m_ + distance_m_ * direction, target_m_, fov_deg_);
+}
+
+void PreviewPane::frameHead() {
+  if (!renderer_) return;
+  const auto [low, high] = renderer_->bounds();
+  const double radius = std::max(0.02, 0.5 * glm::length(high - low));
+  target_m_ = 0.5 * (low + high);
+  // The sphere around the bounds fits the narrower of the two fields of view.
+  const double aspect = static_cast<double>(renderer_->options().width_px) /
+                        static_cast<double>(renderer_->options().height_px);
+  const double half_v = radians(fov_deg_) / 2.0;
+  const double half_h = std::atan(std::tan(half_v) * aspect);
+  distance_m_ = radius / std::sin(std::min(half_v, half_h));
+  framed_ = true;
+  applyCamera();
+  if (document_ != nullptr) render();
+}
+
+void PreviewPane::setView(View view) {
+  switch (view) {
+    case View::front:
+      yaw_deg_ = 0.0;
+      pitch_deg_ = 0.0;
+      break;
+    case View::three_quarter:
+      yaw_deg_ = 40.0;
+      pitch_deg_ = 8.0;
+      break;
+    case View::side:
+      yaw_deg_ = 90.0;
+      pitch_deg_ = 0.0;
+      break;
+  }
+  frameHead();
+}
+
+void PreviewPane::orbit(double yaw_deg, double pitch_deg) {
+  yaw_deg_ = std::remainder(yaw_deg_ + yaw_deg, 360.0);
+  pitch_deg_ = std::clamp(pitch_deg_ + pitch_deg, -85.0, 85.0);
+  applyCamera();
+  render();
+}
+
+void PreviewPane::pan(double right_m, double up_m) {
+  const double yaw = radians(yaw_deg_);
+  const double pitch = radians(pitch_deg_);
+  const glm::dvec3 right(std::cos(yaw), 0.0, -std::sin(yaw));
+  const glm::dvec3 up(-std::sin(yaw) * std::sin(pitch), std::cos(pitch),
+                      -std::cos(yaw) * std::sin(pitch));
+  target_m_ += right_m * right + up_m * up;
+  ui_->cameraFollow->setChecked(false);  // the user placed the head: hold it there
+  applyCamera();
+  render();
+}
+
+void PreviewPane::zoom(double factor) {
+  if (!(factor > 0.0)) return;
+  distance_m_ = std::clamp(distance_m_ / factor, 0.05, 10.0);
+  applyCamera();
+  render();
+}
+
+bool PreviewPane::eventFilter(QObject* watched, QEvent* event) {
+  if (watched != view_) return QWidget::eventFilter(watched, event);
+  switch (event->type()) {
+    case QEvent::Resize:
+      resize_timer_->start();
+      break;
+    case QEvent::MouseButtonPress: {
+      auto* mouse = static_cast<QMouseEvent*>(event);
+      drag_from_ = mouse->position();
+      drag_button_ = mouse->button();
+      return true;
+    }
+    case QEvent::MouseMove: {
+      auto* mouse = static_cast<QMouseEvent*>(event);
+      if (!drag_from_) return false;
+      const QPointF delta = mouse->position() - *drag_from_;
+      drag_from_ = mouse->position();
+      if (drag_button_ == Qt::LeftButton) {
+        orbit(-delta.x() * kOrbitDegPerPx, delta.y() * kOrbitDegPerPx);
+      } else if (drag_button_ == Qt::MiddleButton) {
+        // One pixel of the view at the target's distance.
+        const double metres_per_px =
+            2.0 * distance_m_ * std::tan(radians(fov_deg_) / 2.0) / std::max(1, view_->height());
+        pan(-delta.x() * metres_per_px, delta.y() * metres_per_px);
+      }
+      return true;
+    }
+    case QEvent::MouseButtonRelease:
+      drag_from_.reset();
+      drag_button_ = Qt::NoButton;
+      return true;
+    case QEvent::Wheel: {
+      auto* wheel = static_cast<QWheelEvent*>(event);
+      zoom(std::pow(1.15, wheel->angleDelta().y() / 120.0));
+      return true;
+    }
+    default:
+      break;
+  }
+  return QWidget::eventFilter(watched, event);
+}
+
+// One render per call: pose at the cursor, draw, read back.
+void PreviewPane::render() {
+  if (!renderer_ || document_ == nullptr) return;
   try {
     pose();
   } catch (const std::exception& error) {
     renderer_->resetPose();
-    const QString text = QString("The preview shows the rest pose: %1").arg(error.what());
+    const QString text = tr("The preview shows the rest pose: %1").arg(error.what());
     if (info_->text() != text) {
       info_->setText(text);
       emit message(text);
     }
   }
   const preview::RgbImage rgb = renderer_->render();
+  ++renders_;
   image_ =
       QImage(rgb.rgb.data(), rgb.width, rgb.height, rgb.width * 3, QImage::Format_RGB888).copy();
   view_->setImage(image_);
+  // Follow the neck: the next frame aims at the head's centre as this one skinned it.
+  if (ui_->cameraFollow->isChecked() && framed_) {
+    const auto [low, high] = renderer_->bounds();
+    const glm::dvec3 centre = 0.5 * (low + high);
+    if (glm::length(centre - target_m_) > 1e-4) {
+      target_m_ = centre;
+      applyCamera();
+    }
+  }
 }
 
 void PreviewPane::pose() {
   const runtime::Animation* animation = document_->animation();
   if (animation == nullptr) {
     renderer_->resetPose();
-    info_->setText(document_->hasProject() ? "Rest pose: calibrate and track to animate the head."
-                                           : QString());
-  } else {
-    std::vector<std::string> names;
-    for (const runtime::BoneInfo& bone : animation->bones) names.push_back(bone.name);
-    if (names != bound_bones_) {
-      renderer_->bindBones(names);
-      bound_bones_ = names;
-    }
-    const runtime::Take& take = animation->takes.front();
-    runtime::Pose pose = runtime::makePose(*animation);
-    runtime::sample(take, static_cast<double>(document_->timeMs() - take.start_ms), pose);
-    std::vector<character::BonePose> bones(pose.bones.size());
-    for (std::size_t b = 0; b < bones.size(); ++b) {
-      bones[b].rotation = glm::dquat(pose.bones[b].rotation);
-      bones[b].translation_m = glm::dvec3(pose.bones[b].translation);
-    }
-    renderer_->setPose(bones);
-    if (!playing_) {
-      info_->setText(QString("Pose at %1 s, %2 bones")
-                         .arg(static_cast<double>(document_->timeMs()) / 1000.0, 0, 'f', 3)
-                         .arg(bones.size()));
-    }
+    info_->setText(document_->hasProject()
+                       ? tr("Rest pose: calibrate and track to animate the head.")
+                       : QString());
+    return;
   }
-  const preview::RgbImage rgb = renderer_->render();
-  image_ =
-      QImage(rgb.rgb.data(), rgb.width, rgb.height, rgb.width * 3, QImage::Format_RGB888).copy();
-  view_->setImage(image_);
+  std::vector<std::string> names;
+  for (const runtime::BoneInfo& bone : animation->bones) names.push_back(bone.name);
+  if (names != bound_bones_) {
+    renderer_->bindBones(names);
+    bound_bones_ = names;
+  }
+  const runtime::Take& take = animation->takes.front();
+  runtime::Pose pose = runtime::makePose(*animation);
+  runtime::sample(take, static_cast<double>(document_->timeMs() - take.start_ms), pose);
+  std::vector<character::BonePose> bones(pose.bones.size());
+  for (std::size_t b = 0; b < bones.size(); ++b) {
+    bones[b].rotation = glm::dquat(pose.bones[b].rotation);
+    bones[b].translation_m = glm::dvec3(pose.bones[b].translation);
+  }
+  renderer_->setPose(bones);
+  if (!playing_) {
+    info_->setText(tr("Pose at %1 s, %2 bones")
+                       .arg(static_cast<double>(document_->timeMs()) / 1000.0, 0, 'f', 3)
+                       .arg(bones.size()));
+  }
 }
 
 // The recording's audio decoded by the media layer into a WAV of our own: every Qt Multimedia
@@ -183,9 +339,10 @@ void PreviewPane::startAudio() {
   audio_synced_ = false;
   if (audio_wav_.isEmpty()) {
     silent_ = true;
-    emit message(audio_problem_.isEmpty()
-                     ? QString("The audio is still being prepared: this play is silent")
-                     : "Audio cannot play (" + audio_problem_ + "): the preview plays silently");
+    emit message(
+        audio_problem_.isEmpty()
+            ? tr("The audio is still being prepared: this play is silent")
+            : tr("Audio cannot play (%1): the preview plays silently").arg(audio_problem_));
     return;
   }
   if (player_ == nullptr) {
@@ -197,8 +354,10 @@ void PreviewPane::startAudio() {
               if (silent_) return;
               silent_ = true;
               silent_time_ms_ = clock_.timeMs();
-              emit message("Audio cannot play (" + text +
-                           "): the preview plays silently; check the sound output and the file");
+              if (playing_) info_->setText(tr("Playing (silent: the sound output refused)"));
+              emit message(tr("Audio cannot play (%1): the preview plays silently; check the "
+                              "sound output and the file")
+                               .arg(text));
             });
     player_->setSource(QUrl::fromLocalFile(audio_wav_));
   }
@@ -214,8 +373,16 @@ void PreviewPane::play() {
   clock_.start(requested_ms_);
   playing_ = true;
   startAudio();
-  play_->setText("Pause");
-  info_->setText(silent_ ? "Playing (silent)" : "Playing");
+  play_->setText(tr("Pause"));
+  info_->setText(silent_ ? tr("Playing (silent)") : tr("Playing"));
+  if (stale_check_) {
+    const QString stale = stale_check_();
+    if (!stale.isEmpty()) {
+      emit message(tr("Playing the current settings; the processed files are out of date (%1): "
+                      "Process all takes before exporting")
+                       .arg(stale));
+    }
+  }
   elapsed_.start();
   timer_->start();
 }
@@ -225,8 +392,8 @@ void PreviewPane::pause() {
   playing_ = false;
   timer_->stop();
   if (player_ != nullptr) player_->pause();
-  play_->setText("Play");
-  info_->setText("Paused");
+  play_->setText(tr("Play"));
+  info_->setText(tr("Paused"));
 }
 
 void PreviewPane::tick() {

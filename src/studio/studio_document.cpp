@@ -30,6 +30,14 @@ bool tracksMatch(const Clip& tracks, const markers::Calibration& calibration) {
 
 }  // namespace
 
+pipeline::Take takeAfterCalibration(const std::array<std::int64_t, 3>& pose_times_ms,
+                                    std::int64_t duration_ms) {
+  const std::int64_t after =
+      *std::max_element(pose_times_ms.begin(), pose_times_ms.end()) + kCalibrationHoldMs;
+  if (duration_ms - after < kShortestTakeMs) return {"full", 0, duration_ms};
+  return {"full", after, duration_ms};
+}
+
 template <typename Make>
 void StudioDocument::guarded(Make make) {
   try {
@@ -169,9 +177,12 @@ void StudioDocument::saveAs(const fs::path& path) {
     pipeline::requireInsideProjectFolder(saved, project.rig, "rig profile");
     rig::writeRigProfile(rig_, project.rig);
   }
+  // A name the studio made (the old file's or the video's stem) follows the new file's.
+  const bool made_name = project.name.empty() || project.name == project.file.stem().string() ||
+                         project.name == project.sources.video.stem().string();
+  if (made_name) project.name = target.stem().string();
   pipeline::saveProject(project, target);
   project.file = target;
-  if (project.name.empty()) project.name = target.stem().string();
   project_ = project;
   rig_modified_ = false;
   setModified(false);
@@ -257,6 +268,7 @@ void StudioDocument::setCalibration(const markers::Calibration& calibration) {
   std::error_code ignored;
   fs::remove(tracksPath(), ignored);
   invalidateDerived();
+  ++inputs_version_;
   emit calibrationChanged();
   emit tracksChanged();
 }
@@ -272,6 +284,7 @@ void StudioDocument::setTracks(const Clip& tracks, const markers::TrackSummary& 
   writeTracksCsv(tracks, tracksPath());
   tracks_ = tracks;
   track_summary_ = summary;
+  ++inputs_version_;
   invalidateDerived();
   emit tracksChanged();
 }
@@ -280,6 +293,7 @@ void StudioDocument::setTrackingSettings(const pipeline::TrackingSettings& setti
   markers::TrackerOptions check;
   throwIfInvalid(pipeline::applyTrackingSettings(settings, check), "tracking");
   project_.tracking = settings;
+  ++inputs_version_;
   setModified(true);
   emit trackingSettingsChanged();
 }
@@ -293,6 +307,7 @@ markers::TrackVideoOptions StudioDocument::trackVideoOptions() const {
 void StudioDocument::setFilterSettings(const pipeline::MarkerFilterSettings& settings) {
   project_.filters = settings;
   invalidateDerived();
+  ++inputs_version_;
   setModified(true);
   emit filtersChanged();
 }
@@ -342,6 +357,7 @@ void StudioDocument::setBoneScale(const std::string& bone, glm::dvec2 scale) {
   rig_modified_ = true;
   animated_.reset();
   animation_.reset();
+  ++inputs_version_;
   setModified(true);
   emit rigChanged();
 }
@@ -368,6 +384,23 @@ const runtime::Animation* StudioDocument::animation() {
     });
   }
   return animation_ ? &*animation_ : nullptr;
+}
+
+void StudioDocument::setTakes(const pipeline::CutList& cuts) {
+  const std::string source = "the timeline's takes";
+  if (!cuts.takes.empty()) cuts.validate(source);  // none: processing makes one take again
+  cuts.checkWithin(std::max<std::int64_t>(video_info_.duration_ms, durationMs() + 1), source);
+  project_.inline_cuts = cuts;
+  project_.cut_list_file.reset();
+  ++inputs_version_;
+  setModified(true);
+  emit takesChanged();
+}
+
+void StudioDocument::setOutputFolder(const fs::path& folder) {
+  if (project_.output_dir == folder) return;
+  project_.output_dir = folder;
+  setModified(true);
 }
 
 void StudioDocument::invalidateDerived() {

@@ -1,13 +1,12 @@
 #include "ilme/studio/track_pane.hpp"
 
-#include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QTableWidget>
-#include <QVBoxLayout>
+#include <QToolButton>
 #include <memory>
 
 #include "ilme/markers/calibrate_video.hpp"
@@ -17,6 +16,7 @@
 #include "ilme/studio/frame_view.hpp"
 #include "ilme/studio/studio_document.hpp"
 #include "pane_visibility.hpp"
+#include "ui_track_pane.h"
 
 namespace ilme::studio {
 
@@ -35,72 +35,48 @@ QColor stateColour(ValueState state) {
 
 }  // namespace
 
-TrackPane::TrackPane(StudioDocument* document, QWidget* parent)
-    : QWidget(parent), document_(document), job_(new BackgroundJob(this)) {
+TrackPane::TrackPane(QWidget* parent)
+    : QWidget(parent), ui_(std::make_unique<Ui::TrackPane>()), job_(new BackgroundJob(this)) {
+  ui_->setupUi(this);
   setObjectName("trackPane");
-  view_ = new FrameView;
-  view_->setPlaceholder("Calibrate first, then track the markers through the video.");
-  track_ = new QPushButton("Track");
-  track_->setObjectName("trackButton");
-  track_->setToolTip("Track every marker through the whole video with the project's calibration");
-  cancel_ = new QPushButton("Cancel");
-  cancel_->setObjectName("trackCancel");
-  next_span_ = new QPushButton("Next lost or filled frame");
-  next_span_->setObjectName("nextSpan");
-  next_span_->setToolTip(
-      "Move the cursor to the next frame after it where a marker was lost or "
-      "interpolated, to check it");
-  progress_ = new QProgressBar;
-  progress_->setRange(0, 1000);
-  progress_->setValue(0);
-  progress_->setFormat("%p%");
-  summary_ = new QLabel;
-  summary_->setObjectName("trackSummary");
-  summary_->setWordWrap(true);
-  summary_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  table_ = new QTableWidget(0, 4);
-  table_->setHorizontalHeaderLabels({"marker", "found", "lost", "filled"});
+  view_ = ui_->frameView;
+  view_->setPlaceholder(tr("Calibrate first, then track the markers through the video."));
+  view_->setZoomable(true);
+  connect(ui_->frameZoomIn, &QToolButton::clicked, view_, &FrameView::zoomIn);
+  connect(ui_->frameZoomOut, &QToolButton::clicked, view_, &FrameView::zoomOut);
+  connect(ui_->frameZoomFit, &QToolButton::clicked, view_, &FrameView::fitToView);
+  track_ = ui_->trackButton;
+  cancel_ = ui_->trackCancel;
+  next_span_ = ui_->nextSpan;
+  previous_span_ = ui_->previousSpan;
+  progress_ = ui_->trackProgress;
+  summary_ = ui_->trackSummary;
+  table_ = ui_->markerTable;
+  table_->setColumnCount(4);
+  table_->setHorizontalHeaderLabels({tr("marker"), tr("found"), tr("lost"), tr("filled in")});
   table_->verticalHeader()->setVisible(false);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
   table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  settings_ = new QTableWidget(0, 2);
-  settings_->setObjectName("trackerSettings");
-  settings_->setHorizontalHeaderLabels({"tracker setting", "value"});
+  settings_ = ui_->trackerSettings;
+  settings_->setColumnCount(2);
+  settings_->setHorizontalHeaderLabels({tr("tracker setting"), tr("value")});
   settings_->verticalHeader()->setVisible(false);
   settings_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
   settings_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
-  settings_->setToolTip(
-      "The project's tracker settings (docs/tracking.md, Tuning): double-click a value to "
-      "change it; Track and Process all takes use them");
-  auto* legend = new QLabel(
-      "<span style='color:#50e678'>●</span> found &nbsp; <span style='color:#f0a028'>●</span> "
-      "interpolated &nbsp; <span style='color:#e63c3c'>●</span> lost");
+}
 
-  auto* buttons = new QHBoxLayout;
-  buttons->addWidget(track_);
-  buttons->addWidget(cancel_);
-  auto* side = new QVBoxLayout;
-  side->addLayout(buttons);
-  side->addWidget(progress_);
-  side->addWidget(summary_);
-  side->addWidget(next_span_);
-  side->addWidget(legend);
-  side->addWidget(table_, 2);
-  side->addWidget(settings_, 1);
-  auto* side_widget = new QWidget;
-  side_widget->setLayout(side);
-  side_widget->setMaximumWidth(380);
-  auto* layout = new QHBoxLayout(this);
-  layout->addWidget(view_, 1);
-  layout->addWidget(side_widget);
+TrackPane::~TrackPane() = default;
 
+void TrackPane::setDocument(StudioDocument* document) {
+  document_ = document;
   connect(settings_, &QTableWidget::itemChanged, this, &TrackPane::readSettings);
   connect(document_, &StudioDocument::trackingSettingsChanged, this, &TrackPane::showSettings);
   showSettings();
   connect(track_, &QPushButton::clicked, this, &TrackPane::track);
   connect(cancel_, &QPushButton::clicked, this, &TrackPane::cancel);
   connect(next_span_, &QPushButton::clicked, this, &TrackPane::goToNextSpan);
+  connect(previous_span_, &QPushButton::clicked, this, &TrackPane::goToPreviousSpan);
   connect(job_, &BackgroundJob::progress, this,
           [this](qint64 done, qint64 total, const QString& label) {
             if (total > 0) progress_->setValue(static_cast<int>(done * 1000 / total));
@@ -111,12 +87,12 @@ TrackPane::TrackPane(StudioDocument* document, QWidget* parent)
             updateButtons();
             if (outcome == BackgroundJob::Outcome::failed) {
               summary_->setStyleSheet("color: #e05050;");
-              summary_->setText("Tracking failed: " + text);
-              emit message("Tracking failed; see the Track pane");
+              summary_->setText(tr("Tracking failed: %1").arg(text));
+              emit message(tr("Tracking failed; see the Track pane"));
             } else if (outcome == BackgroundJob::Outcome::cancelled) {
               progress_->setValue(0);
-              summary_->setText("Tracking cancelled; the tracks are as they were.");
-              emit message("Tracking cancelled");
+              summary_->setText(tr("Tracking cancelled; the tracks are as they were."));
+              emit message(tr("Tracking cancelled"));
             }
           });
   connect(document_, &StudioDocument::timeChanged, this, &TrackPane::showFrame);
@@ -144,14 +120,15 @@ void TrackPane::updateButtons() {
   track_->setEnabled(document_->hasProject() && document_->calibration() && !running);
   cancel_->setEnabled(running);
   next_span_->setEnabled(document_->hasTracks());
+  previous_span_->setEnabled(document_->hasTracks());
 }
 
 bool TrackPane::track() {
   if (!document_->calibration() || job_->isRunning()) {
     if (!document_->calibration()) {
       summary_->setText(
-          "No calibration yet: pick the three expressions in the Calibrate pane "
-          "and press Calibrate, then track.");
+          tr("No calibration yet: pick the three expressions in the Calibrate pane "
+             "and press Calibrate, then track."));
     }
     return false;
   }
@@ -161,7 +138,7 @@ bool TrackPane::track() {
   const markers::TrackVideoOptions options = document_->trackVideoOptions();
   auto result = std::make_shared<markers::TrackVideoResult>();
   summary_->setStyleSheet({});
-  summary_->setText("Tracking…");
+  summary_->setText(tr("Tracking…"));
   progress_->setValue(0);
   job_->start(
       "track",
@@ -171,7 +148,7 @@ bool TrackPane::track() {
       [this, result] {
         document_->setTracks(result->tracks, result->summary);
         progress_->setValue(1000);
-        emit message("Tracked: " + QString::fromStdString(result->summary.brief()));
+        emit message(tr("Tracked: %1").arg(QString::fromStdString(result->summary.brief())));
       });
   updateButtons();
   return true;
@@ -225,12 +202,22 @@ void TrackPane::readSettings(QTableWidgetItem* item) {
   }
 }
 
+// Span to span: the start of the next (previous) stretch after (before) the cursor.
 bool TrackPane::goToNextSpan() {
   if (auto span = nextSpan(anyMarkerStateSpans(document_->tracks()), document_->timeMs())) {
     document_->setTimeMs(span->start_ms);
     return true;
   }
-  emit message("No lost or filled frame after the cursor");
+  emit message(tr("No lost or filled-in stretch after the cursor"));
+  return false;
+}
+
+bool TrackPane::goToPreviousSpan() {
+  if (auto span = previousSpan(anyMarkerStateSpans(document_->tracks()), document_->timeMs())) {
+    document_->setTimeMs(span->start_ms);
+    return true;
+  }
+  emit message(tr("No lost or filled-in stretch before the cursor"));
   return false;
 }
 
@@ -244,8 +231,8 @@ void TrackPane::showSummary() {
     progress_->setFormat(tracks.empty() ? "not tracked" : "tracked");
   }
   if (tracks.empty()) {
-    summary_->setText(document_->calibration() ? "Not tracked yet: press Track."
-                                               : "Calibrate first, then track.");
+    summary_->setText(document_->calibration() ? tr("Not tracked yet: press Track.")
+                                               : tr("Calibrate first, then track."));
     return;
   }
   const std::vector<std::string> markers = trackMarkers(tracks.channels());
@@ -260,7 +247,7 @@ void TrackPane::showSummary() {
     table_->setItem(row, 2, new QTableWidgetItem(QString::number(c.lost)));
     table_->setItem(row, 3, new QTableWidgetItem(QString::number(c.interpolated)));
   }
-  QString text = QString("%1 frames: %2 found, %3 lost, %4 interpolated marker-frames")
+  QString text = tr("%1 frames; over all markers: %2 found, %3 lost, %4 filled in")
                      .arg(tracks.size())
                      .arg(counts_.found)
                      .arg(counts_.lost)

@@ -28,8 +28,7 @@ TEST_CASE("the preview shows the rest pose until there are tracks") {
   studio::MainWindow window;
   REQUIRE(window.openProject(capture.project));
   const QImage rest = window.previewPane()->image();
-  CHECK(rest.width() == 480);
-  CHECK(rest.height() == 560);
+  CHECK_FALSE(rest.isNull());  // at the view's size once shown
   window.document()->setTimeMs(capture.times_ms[2]);
   CHECK(window.previewPane()->image() == rest);
 }

@@ -104,6 +104,9 @@ struct TrackedStudio {
   studio::MainWindow window;
 
   TrackedStudio() {
+    // Process all takes asks for its output folder the first time: the folder beside the project.
+    window.setOutputFolderPrompt(
+        [this] { return QString::fromStdString((capture.dir / "project-out").string()); });
     REQUIRE(window.openProject(capture.project));
     for (markers::Expression e : markers::kExpressions) {
       window.document()->setExpressionTimeMs(e, capture.times_ms[static_cast<std::size_t>(e)]);

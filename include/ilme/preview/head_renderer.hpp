@@ -67,6 +67,16 @@ class HeadRenderer {
   // Back to the rest pose.
   void resetPose();
 
+  // Moves the camera (head frame, m; the vertical field of view in degrees) for the next render.
+  // Throws InputError when the position and the target coincide or the field of view is outside
+  // 1..170 degrees.
+  void setCamera(const glm::dvec3& position_m, const glm::dvec3& target_m, double vertical_fov_deg);
+  const RenderOptions& options() const;
+
+  // The model's axis-aligned bounds in the head frame (m), {min, max}: in the rest pose before the
+  // first render, else as skinned by the last render.
+  std::array<glm::dvec3, 2> bounds() const;
+
   // Renders the current pose.
   RgbImage render();
 

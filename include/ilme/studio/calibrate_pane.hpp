@@ -6,9 +6,13 @@
 // the project (StudioDocument::setCalibration).
 #pragma once
 
+#include <QString>
 #include <QWidget>
 #include <array>
+#include <cstdint>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "ilme/markers/calibration.hpp"
@@ -22,16 +26,36 @@ class QLabel;
 class QPushButton;
 class QSpinBox;
 
+namespace Ui {
+class CalibratePane;
+}
+
 namespace ilme::studio {
 
 class BackgroundJob;
 class FrameView;
 class StudioDocument;
 
+// A marker calibration could not find in an expression, and where the fitted face expects it.
+struct MissingMarker {
+  markers::Expression expression = markers::Expression::neutral;
+  std::int64_t time_ms = 0;
+  std::string marker;
+  double x_px = 0.0;  // frame pixels
+  double y_px = 0.0;
+};
+using MissingMarkers = std::vector<MissingMarker>;
+
+// The studio's message for them: every missing marker of every expression and what to do.
+QString missingMessage(const MissingMarkers& missing);
+
 class CalibratePane : public QWidget {
   Q_OBJECT
  public:
-  explicit CalibratePane(StudioDocument* document, QWidget* parent = nullptr);
+  // The layout is ui/calibrate_pane.ui; setDocument (once) wires it to the document.
+  explicit CalibratePane(QWidget* parent = nullptr);
+  ~CalibratePane() override;
+  void setDocument(StudioDocument* document);
 
   // What the pane shows now (for tests and the status bar).
   const std::vector<markers::Candidate>& candidates() const { return candidates_; }
@@ -40,6 +64,8 @@ class CalibratePane : public QWidget {
   BackgroundJob* job() const { return job_; }
   // The last calibration outcome shown under the button (empty before the first).
   QString resultText() const;
+  // After a failed calibration: every marker not found, drawn on its expression's frame.
+  const MissingMarkers& expectedMarkers() const { return expected_; }
 
   // Runs calibrateVideo with the document's times, threshold and hand markers (the button).
   void calibrate();
@@ -60,7 +86,8 @@ class CalibratePane : public QWidget {
   void applyThreshold();
   void showExpressionTimes();
 
-  StudioDocument* document_;
+  StudioDocument* document_ = nullptr;
+  std::unique_ptr<Ui::CalibratePane> ui_;
   FrameView* view_ = nullptr;
   QComboBox* mode_ = nullptr;
   QDoubleSpinBox* offset_ = nullptr;
@@ -71,6 +98,8 @@ class CalibratePane : public QWidget {
   QComboBox* hand_marker_ = nullptr;
   QLabel* detected_ = nullptr;
   std::array<QLabel*, 3> expression_labels_{};
+  std::array<QPushButton*, 3> set_buttons_{};
+  std::array<QPushButton*, 3> go_buttons_{};
   QPushButton* calibrate_ = nullptr;
   QLabel* result_ = nullptr;
   BackgroundJob* job_ = nullptr;
@@ -78,6 +107,8 @@ class CalibratePane : public QWidget {
   std::vector<markers::Candidate> candidates_;
   markers::Identification identification_;
   bool updating_controls_ = false;
+  MissingMarkers expected_;
+  std::shared_ptr<MissingMarkers> pending_missing_;  // filled by the running calibration
 };
 
 }  // namespace ilme::studio

@@ -5,11 +5,16 @@
 #pragma once
 
 #include <QWidget>
+#include <memory>
 
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
 class QSpinBox;
+
+namespace Ui {
+class FilterPane;
+}
 
 namespace ilme::studio {
 
@@ -19,7 +24,10 @@ class StudioDocument;
 class FilterPane : public QWidget {
   Q_OBJECT
  public:
-  explicit FilterPane(StudioDocument* document, QWidget* parent = nullptr);
+  // The layout is ui/filter_pane.ui; setDocument (once) wires it to the document.
+  explicit FilterPane(QWidget* parent = nullptr);
+  ~FilterPane() override;
+  void setDocument(StudioDocument* document);
 
   PlotWidget* plot() const { return plot_; }
   // The channel plotted, e.g. "lip_lower.y".
@@ -33,7 +41,8 @@ class FilterPane : public QWidget {
   void replot();
   void showValueAtCursor();
 
-  StudioDocument* document_;
+  StudioDocument* document_ = nullptr;
+  std::unique_ptr<Ui::FilterPane> ui_;
   PlotWidget* plot_ = nullptr;
   QComboBox* marker_ = nullptr;
   QComboBox* axis_ = nullptr;

@@ -1,14 +1,22 @@
 // The studio's main window: the pipeline's panes in the order an animator works through them
 // (calibrate, track, filter, map), the preview beside them and the timeline (the one current-time
-// cursor) below. The File menu makes, opens and saves projects (pipeline/project.hpp), processes
-// every take and exports them; the title shows the project and a modified mark; closing with
-// unsaved changes asks first.
+// cursor) below. The layout is the Qt Designer form ui/main_window.ui (the panes, the preview and
+// the timeline are promoted widgets there); this class wires its behaviour. The File menu makes,
+// opens and saves projects (pipeline/project.hpp), processes every take and exports them; the
+// title shows the project and a modified mark; closing with unsaved changes asks first. Window
+// geometry and the splitter's state are kept in QSettings.
+//
+// Results are out of date when an input changed after the last Process all takes (calibration,
+// tracks, tracker or smoothing settings, rig, takes; or, for an animation file found on open, a
+// project, calibration or tracks file newer than it): Export then offers to process first and
+// the status bar says so.
 #pragma once
 
 #include <QMainWindow>
 #include <QMessageBox>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "ilme/export/animation_export.hpp"
@@ -19,6 +27,10 @@ class QMenu;
 class QProgressBar;
 class QPushButton;
 class QTabWidget;
+
+namespace Ui {
+class MainWindow;
+}
 
 namespace ilme::studio {
 
@@ -60,8 +72,19 @@ class MainWindow : public QMainWindow {
   // "Export takes": the animation file the last Process all takes wrote (or, on open, the one an
   // earlier `ilme process` of the project wrote to its output folder), as `ilme export` writes
   // it; every take when `take` is empty (glb and csv), else that take. False on failure (shown).
+  // On out-of-date results it asks first (setStaleResultsPrompt): Yes processes, then exports
+  // when processing succeeded (returns true: under way); No exports the old file and the status
+  // says it is out of date; Cancel does nothing (false).
   bool exportTakes(const std::filesystem::path& output, exporter::ExportFormat format,
                    const std::string& take = {});
+  // Why the animation file is out of date ("the smoothing changed", ...), empty when it is not
+  // (or there is none).
+  QString staleReason() const;
+  // Asked on Export (and Play) with out-of-date results: Yes, No or Cancel. Tests replace it.
+  void setStaleResultsPrompt(std::function<QMessageBox::StandardButton(const QString&)> prompt);
+  // Asked by Process all takes the first time, when the project has no output folder: the folder
+  // (empty = cancel). Tests replace it; the default is a folder dialog.
+  void setOutputFolderPrompt(std::function<QString()> prompt);
   const std::filesystem::path& animationFile() const { return animation_file_; }
 
   // Asked when unsaved changes would be lost (close, open, new): Save, Discard or Cancel. Tests
@@ -77,6 +100,12 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildMenus();
+  void wireTimeline();
+  void showShortcuts();
+  void showAbout();
+  void goToTypedTime();
+  void restoreLayout();
+  void saveLayout();
   void updateTitle();
   void updateTimeLabel();
   void rememberRecent(const std::filesystem::path& file);
@@ -86,6 +115,7 @@ class MainWindow : public QMainWindow {
   void chooseExport();  // the menu action: format, file and take dialogs
 
   StudioDocument* document_ = nullptr;
+  std::unique_ptr<Ui::MainWindow> ui_;
   QTabWidget* panes_ = nullptr;
   CalibratePane* calibrate_ = nullptr;
   TrackPane* track_ = nullptr;
@@ -103,6 +133,11 @@ class MainWindow : public QMainWindow {
   QString last_error_;
   QAction* export_action_ = nullptr;
   std::filesystem::path animation_file_;  // written by the last Process all takes
+  std::uint64_t processed_version_ = 0;   // the document's inputsVersion() it was made at
+  QString stale_on_open_;                 // why a file found on open is older than its inputs
+  std::function<QMessageBox::StandardButton(const QString&)> stale_prompt_;
+  std::function<QString()> output_prompt_;
+  std::function<void()> after_process_;  // what to do when processing succeeded (export)
 };
 
 }  // namespace ilme::studio

@@ -5,11 +5,16 @@
 #pragma once
 
 #include <QWidget>
+#include <memory>
 #include <string>
 #include <vector>
 
 class QLabel;
 class QGridLayout;
+
+namespace Ui {
+class MapPane;
+}
 
 namespace ilme::studio {
 
@@ -19,7 +24,10 @@ class StudioDocument;
 class MapPane : public QWidget {
   Q_OBJECT
  public:
-  explicit MapPane(StudioDocument* document, QWidget* parent = nullptr);
+  // The layout is ui/map_pane.ui (the sticks are made per rig bone); setDocument (once) wires it.
+  explicit MapPane(QWidget* parent = nullptr);
+  ~MapPane() override;
+  void setDocument(StudioDocument* document);
 
   const std::vector<ControlStickWidget*>& sticks() const { return sticks_; }
   ControlStickWidget* stick(const std::string& bone) const;
@@ -32,7 +40,8 @@ class MapPane : public QWidget {
   void buildSticks();
   void showValues();
 
-  StudioDocument* document_;
+  StudioDocument* document_ = nullptr;
+  std::unique_ptr<Ui::MapPane> ui_;
   QGridLayout* grid_ = nullptr;
   QLabel* info_ = nullptr;
   std::vector<ControlStickWidget*> sticks_;

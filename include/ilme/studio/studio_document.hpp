@@ -37,6 +37,17 @@
 
 namespace ilme::studio {
 
+// How long an actor holds a calibration expression around the time picked for it (ms), and the
+// shortest stretch after the poses worth a take of its own.
+inline constexpr std::int64_t kCalibrationHoldMs = 400;
+inline constexpr std::int64_t kShortestTakeMs = 1000;
+
+// The take Process all takes makes when the project gives none: "full" from just after the last
+// calibration pose (its time + kCalibrationHoldMs) to `duration_ms`, so the poses are not
+// animated; the whole recording (start 0) when less than kShortestTakeMs would be left.
+pipeline::Take takeAfterCalibration(const std::array<std::int64_t, 3>& pose_times_ms,
+                                    std::int64_t duration_ms);
+
 class StudioDocument : public QObject {
   Q_OBJECT
  public:
@@ -135,6 +146,19 @@ class StudioDocument : public QObject {
   // empty when all is well. The clip is then empty and `problem` is emitted once.
   const QString& problemText() const { return problem_; }
 
+  // --- takes and output (what Process all takes makes) ---
+  // Replaces the project's takes with `cuts` (kept in the project file; a cut list file the
+  // project named is then no longer read). Throws InputError naming the take when two overlap,
+  // a name repeats or is empty, or a take is empty or ends after the video. No takes at all is
+  // the project without a cut list.
+  void setTakes(const pipeline::CutList& cuts);
+  // The folder Process all takes writes to, remembered in the project (`output`).
+  void setOutputFolder(const std::filesystem::path& folder);
+  // Goes up by one with every edit of what processing reads: the calibration, the tracks, the
+  // tracker and smoothing settings, the rig and the takes. Results made at another version are
+  // out of date.
+  std::uint64_t inputsVersion() const { return inputs_version_; }
+
  signals:
   void projectChanged();  // a new project or video: everything changed
   void trackingSettingsChanged();
@@ -149,6 +173,7 @@ class StudioDocument : public QObject {
   void rigChanged();      // bone scales: bones changed
   void headChanged();     // head rotation: bones changed
   void problem(const QString& text);
+  void takesChanged();  // the cut list
 
  private:
   void setModified(bool modified);
@@ -187,6 +212,7 @@ class StudioDocument : public QObject {
   std::optional<pipeline::FaceAnimation> animated_;
   std::optional<runtime::Animation> animation_;
   QString problem_;
+  std::uint64_t inputs_version_ = 0;
 };
 
 }  // namespace ilme::studio

@@ -6,6 +6,7 @@
 
 #include <QWidget>
 #include <cstdint>
+#include <memory>
 
 #include "ilme/model/track_states.hpp"
 
@@ -14,6 +15,10 @@ class QProgressBar;
 class QPushButton;
 class QTableWidget;
 class QTableWidgetItem;
+
+namespace Ui {
+class TrackPane;
+}
 
 namespace ilme::studio {
 
@@ -24,7 +29,10 @@ class StudioDocument;
 class TrackPane : public QWidget {
   Q_OBJECT
  public:
-  explicit TrackPane(StudioDocument* document, QWidget* parent = nullptr);
+  // The layout is ui/track_pane.ui; setDocument (once) wires it to the document.
+  explicit TrackPane(QWidget* parent = nullptr);
+  ~TrackPane() override;
+  void setDocument(StudioDocument* document);
 
   // Starts tracking (what the button does); false when there is no calibration or a job runs.
   bool track();
@@ -32,6 +40,7 @@ class TrackPane : public QWidget {
   // Moves the cursor to the next frame after it where a marker is lost or interpolated; false
   // (and a message) when there is none.
   bool goToNextSpan();
+  bool goToPreviousSpan();
   BackgroundJob* job() const { return job_; }
   FrameView* frameView() const { return view_; }
   QString summaryText() const;
@@ -52,11 +61,13 @@ class TrackPane : public QWidget {
   void showSettings();
   void readSettings(QTableWidgetItem* item);
 
-  StudioDocument* document_;
+  StudioDocument* document_ = nullptr;
+  std::unique_ptr<Ui::TrackPane> ui_;
   FrameView* view_ = nullptr;
   QPushButton* track_ = nullptr;
   QPushButton* cancel_ = nullptr;
   QPushButton* next_span_ = nullptr;
+  QPushButton* previous_span_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QLabel* summary_ = nullptr;
   QTableWidget* table_ = nullptr;
