@@ -5,7 +5,7 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalBlocker>
-#include <QTableWidget>
+#include <QTableView>
 #include <QToolButton>
 #include <memory>
 
@@ -15,6 +15,7 @@
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
 #include "ilme/studio/studio_document.hpp"
+#include "ilme/studio/table_models.hpp"
 #include "pane_visibility.hpp"
 #include "ui_track_pane.h"
 
@@ -51,28 +52,27 @@ TrackPane::TrackPane(QWidget* parent)
   previous_span_ = ui_->previousSpan;
   progress_ = ui_->trackProgress;
   summary_ = ui_->trackSummary;
+  counts_model_ = new MarkerCountsModel(this);
   table_ = ui_->markerTable;
-  table_->setColumnCount(4);
-  table_->setHorizontalHeaderLabels({tr("marker"), tr("found"), tr("lost"), tr("filled in")});
+  table_->setModel(counts_model_);
   table_->verticalHeader()->setVisible(false);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
   table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  settings_model_ = new TrackerSettingsModel(this);
   settings_ = ui_->trackerSettings;
-  settings_->setColumnCount(2);
-  settings_->setHorizontalHeaderLabels({tr("tracker setting"), tr("value")});
+  settings_->setModel(settings_model_);
   settings_->verticalHeader()->setVisible(false);
   settings_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
   settings_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+  connect(settings_model_, &TrackerSettingsModel::message, this, &TrackPane::message);
 }
 
 TrackPane::~TrackPane() = default;
 
 void TrackPane::setDocument(StudioDocument* document) {
   document_ = document;
-  connect(settings_, &QTableWidget::itemChanged, this, &TrackPane::readSettings);
-  connect(document_, &StudioDocument::trackingSettingsChanged, this, &TrackPane::showSettings);
-  showSettings();
+  settings_model_->setDocument(document_);
   connect(track_, &QPushButton::clicked, this, &TrackPane::track);
   connect(cancel_, &QPushButton::clicked, this, &TrackPane::cancel);
   connect(next_span_, &QPushButton::clicked, this, &TrackPane::goToNextSpan);
@@ -100,7 +100,6 @@ void TrackPane::setDocument(StudioDocument* document) {
     job_->cancel();  // a result for the previous project must not land in this one
     showSummary();
     showFrame();
-    showSettings();
   });
   connect(document_, &StudioDocument::tracksChanged, this, [this] {
     showSummary();
@@ -156,52 +155,6 @@ bool TrackPane::track() {
 
 void TrackPane::cancel() { job_->cancel(); }
 
-void TrackPane::showSettings() {
-  const QSignalBlocker quiet(settings_);
-  const markers::TrackerOptions defaults;
-  const std::vector<std::string> names = markers::TrackerOptions::tunableNames();
-  settings_->setRowCount(static_cast<int>(names.size()));
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const auto set = document_->trackingSettings().find(names[i]);
-    const bool changed = set != document_->trackingSettings().end();
-    const double fallback = defaults.get(names[i]).value_or(0.0);
-    auto* name = new QTableWidgetItem(QString::fromStdString(names[i]));
-    name->setFlags(Qt::ItemIsEnabled);
-    auto* cell = new QTableWidgetItem(QString::number(changed ? set->second : fallback));
-    cell->setToolTip("default " + QString::number(fallback));
-    if (changed) {
-      QFont bold = cell->font();
-      bold.setBold(true);
-      cell->setFont(bold);
-    }
-    settings_->setItem(static_cast<int>(i), 0, name);
-    settings_->setItem(static_cast<int>(i), 1, cell);
-  }
-}
-
-void TrackPane::readSettings(QTableWidgetItem* item) {
-  if (item == nullptr || item->column() != 1) return;
-  const std::string name = settings_->item(item->row(), 0)->text().toStdString();
-  bool ok = false;
-  const double value = item->text().toDouble(&ok);
-  pipeline::TrackingSettings settings = document_->trackingSettings();
-  const markers::TrackerOptions defaults;
-  try {
-    if (!ok) throw InputError("'" + item->text().toStdString() + "' is not a number");
-    if (value == defaults.get(name).value_or(value + 1.0)) {
-      settings.erase(name);
-    } else {
-      settings[name] = value;
-    }
-    document_->setTrackingSettings(settings);
-    emit message("Tracker setting " + QString::fromStdString(name) + " = " +
-                 QString::number(value) + "; track again to use it");
-  } catch (const std::exception& error) {
-    emit message("Tracker setting " + QString::fromStdString(name) + ": " + error.what());
-    showSettings();
-  }
-}
-
 // Span to span: the start of the next (previous) stretch after (before) the cursor.
 bool TrackPane::goToNextSpan() {
   if (auto span = nextSpan(anyMarkerStateSpans(document_->tracks()), document_->timeMs())) {
@@ -225,7 +178,7 @@ void TrackPane::showSummary() {
   updateButtons();
   counts_ = {};
   const Clip& tracks = document_->tracks();
-  table_->setRowCount(0);
+  counts_model_->setCounts({}, {});
   if (!job_->isRunning()) {
     progress_->setValue(tracks.empty() ? 0 : 1000);
     progress_->setFormat(tracks.empty() ? "not tracked" : "tracked");
@@ -237,16 +190,8 @@ void TrackPane::showSummary() {
   }
   const std::vector<std::string> markers = trackMarkers(tracks.channels());
   const std::vector<MarkerStateCounts> per_marker = countStatesPerMarker(tracks);
-  table_->setRowCount(static_cast<int>(markers.size()));
-  for (std::size_t m = 0; m < markers.size(); ++m) {
-    const MarkerStateCounts& c = per_marker[m];
-    counts_ += c;
-    const int row = static_cast<int>(m);
-    table_->setItem(row, 0, new QTableWidgetItem(QString::fromStdString(markers[m])));
-    table_->setItem(row, 1, new QTableWidgetItem(QString::number(c.found)));
-    table_->setItem(row, 2, new QTableWidgetItem(QString::number(c.lost)));
-    table_->setItem(row, 3, new QTableWidgetItem(QString::number(c.interpolated)));
-  }
+  for (const MarkerStateCounts& c : per_marker) counts_ += c;
+  counts_model_->setCounts(markers, per_marker);
   QString text = tr("%1 frames; over all markers: %2 found, %3 lost, %4 filled in")
                      .arg(tracks.size())
                      .arg(counts_.found)

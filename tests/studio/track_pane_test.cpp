@@ -1,8 +1,9 @@
 #include "ilme/studio/track_pane.hpp"
 
+#include <QFont>
 #include <QPushButton>
 #include <QTabWidget>
-#include <QTableWidget>
+#include <QTableView>
 #include <catch2/catch.hpp>
 
 #include "ilme/markers/calibrate_video.hpp"
@@ -13,6 +14,7 @@
 #include "ilme/studio/main_window.hpp"
 #include "ilme/studio/map_pane.hpp"
 #include "ilme/studio/studio_document.hpp"
+#include "ilme/studio/table_models.hpp"
 #include "ilme/studio/timeline_widget.hpp"
 #include "studio_fixture.hpp"
 
@@ -200,35 +202,34 @@ TEST_CASE("a tracker setting edited in the Track pane is saved and used by Track
   studio::MainWindow window;
   REQUIRE(window.openProject(capture.project));
   calibrateInPane(window, capture);
-  QTableWidget* settings = window.trackPane()->settingsTable();
+  studio::TrackerSettingsModel* settings = window.trackPane()->settingsModel();
+  REQUIRE(window.trackPane()->settingsTable()->model() == settings);
   REQUIRE(settings->rowCount() == static_cast<int>(markers::TrackerOptions::tunableNames().size()));
-  auto row = [&](const std::string& name) {
-    for (int r = 0; r < settings->rowCount(); ++r) {
-      if (settings->item(r, 0)->text().toStdString() == name) return r;
-    }
-    return -1;
-  };
-  const int luma = row("min_luma_ratio"), peak = row("min_peak_ratio");
+  auto value = [&](const std::string& name) { return settings->index(settings->rowOf(name), 1); };
+  const int luma = settings->rowOf("min_luma_ratio"), peak = settings->rowOf("min_peak_ratio");
   REQUIRE(luma >= 0);
   REQUIRE(peak >= 0);
-  CHECK(settings->item(luma, 1)->text() == "0.75");  // the default shown
+  CHECK(settings->index(luma, 0).data().toString() == "min_luma_ratio");
+  CHECK(value("min_luma_ratio").data().toString() == "0.75");  // the default shown
 
   REQUIRE(window.trackPane()->track());
   window.trackPane()->job()->wait();
   REQUIRE(window.document()->trackSummary().has_value());
   CHECK(window.document()->trackSummary()->rejected_brightness > 0);
 
-  settings->item(luma, 1)->setText("0");  // the brightness tests off, as a user would type
-  settings->item(peak, 1)->setText("0");
+  // The brightness tests off, as a user would type it into the table.
+  CHECK(settings->setData(value("min_luma_ratio"), "0"));
+  CHECK(settings->setData(value("min_peak_ratio"), "0"));
   CHECK(window.document()->trackingSettings().at("min_luma_ratio") == 0.0);
+  CHECK(value("min_luma_ratio").data(Qt::FontRole).value<QFont>().bold());
   CHECK(window.document()->isModified());
   REQUIRE(window.trackPane()->track());
   window.trackPane()->job()->wait();
   CHECK(window.document()->trackSummary()->rejected_brightness == 0);
 
-  settings->item(row("lost_cost"), 1)->setText("-3");  // refused: the table shows the old value
+  CHECK_FALSE(settings->setData(value("lost_cost"), "-3"));  // refused: the old value stays
   CHECK(window.document()->trackingSettings().count("lost_cost") == 0);
-  CHECK(settings->item(row("lost_cost"), 1)->text() == "30");
+  CHECK(value("lost_cost").data().toString() == "30");
 
   REQUIRE(window.saveProjectAs(capture.project));
   CHECK(pipeline::loadProject(capture.project).tracking.at("min_peak_ratio") == 0.0);

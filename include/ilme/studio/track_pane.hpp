@@ -13,8 +13,7 @@
 class QLabel;
 class QProgressBar;
 class QPushButton;
-class QTableWidget;
-class QTableWidgetItem;
+class QTableView;
 
 namespace Ui {
 class TrackPane;
@@ -24,6 +23,8 @@ namespace ilme::studio {
 
 class BackgroundJob;
 class FrameView;
+class MarkerCountsModel;
+class TrackerSettingsModel;
 class StudioDocument;
 
 class TrackPane : public QWidget {
@@ -46,7 +47,9 @@ class TrackPane : public QWidget {
   QString summaryText() const;
   MarkerStateCounts counts() const { return counts_; }
   // The project's tracker settings, one row per setting, editable (bold: not the default).
-  QTableWidget* settingsTable() const { return settings_; }
+  QTableView* settingsTable() const { return settings_; }
+  TrackerSettingsModel* settingsModel() const { return settings_model_; }
+  MarkerCountsModel* countsModel() const { return counts_model_; }
 
  signals:
   void message(const QString& text);  // for the status bar
@@ -58,8 +61,6 @@ class TrackPane : public QWidget {
   void showFrame();
   void showSummary();
   void updateButtons();
-  void showSettings();
-  void readSettings(QTableWidgetItem* item);
 
   StudioDocument* document_ = nullptr;
   std::unique_ptr<Ui::TrackPane> ui_;
@@ -70,8 +71,10 @@ class TrackPane : public QWidget {
   QPushButton* previous_span_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QLabel* summary_ = nullptr;
-  QTableWidget* table_ = nullptr;
-  QTableWidget* settings_ = nullptr;
+  QTableView* table_ = nullptr;
+  QTableView* settings_ = nullptr;
+  MarkerCountsModel* counts_model_ = nullptr;
+  TrackerSettingsModel* settings_model_ = nullptr;
   BackgroundJob* job_ = nullptr;
   bool stale_ = false;  // the cursor moved while the pane's tab was hidden
   MarkerStateCounts counts_;
