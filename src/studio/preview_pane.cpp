@@ -5,6 +5,7 @@
 #include <QLabel>
 #include <QMediaPlayer>
 #include <QMouseEvent>
+#include <QPainter>
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QTimer>
@@ -17,6 +18,7 @@
 
 #include "ilme/character/character.hpp"
 #include "ilme/media/audio_track.hpp"
+#include "ilme/model/track_states.hpp"
 #include "ilme/preview/head_renderer.hpp"
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
@@ -69,6 +71,7 @@ PreviewPane::PreviewPane(QWidget* parent)
           [this] { setView(View::three_quarter); });
   connect(ui_->cameraSide, &QToolButton::clicked, this, [this] { setView(View::side); });
   connect(ui_->cameraFrame, &QToolButton::clicked, this, &PreviewPane::frameHead);
+  connect(ui_->videoInset, &QCheckBox::toggled, this, &PreviewPane::render);
   connect(ui_->cameraFollow, &QCheckBox::toggled, this, [this](bool on) {
     if (on) frameHead();
   });
@@ -264,6 +267,7 @@ void PreviewPane::render() {
   ++renders_;
   image_ =
       QImage(rgb.rgb.data(), rgb.width, rgb.height, rgb.width * 3, QImage::Format_RGB888).copy();
+  if (ui_->videoInset->isChecked()) drawVideoInset();
   view_->setImage(image_);
   // Follow the neck: the next frame aims at the head's centre as this one skinned it.
   if (ui_->cameraFollow->isChecked() && framed_) {
@@ -273,6 +277,39 @@ void PreviewPane::render() {
       target_m_ = centre;
       applyCamera();
     }
+  }
+}
+
+// The video frame at the cursor with the tracked markers, in the preview's lower left corner (a
+// third of its width).
+void PreviewPane::drawVideoInset() {
+  if (!document_->hasProject()) return;
+  const QImage frame = document_->currentImage();
+  if (frame.isNull()) return;
+  const double width = image_.width() / 3.0;
+  const double scale = width / frame.width();
+  const QRectF target(6.0, image_.height() - frame.height() * scale - 6.0, width,
+                      frame.height() * scale);
+  QPainter painter(&image_);
+  painter.setRenderHint(QPainter::SmoothPixmapTransform);
+  painter.setRenderHint(QPainter::Antialiasing);
+  painter.drawImage(target, frame);
+  painter.setPen(QPen(QColor(200, 200, 200), 1.0));
+  painter.drawRect(target);
+  const Clip& tracks = document_->tracks();
+  if (tracks.empty()) return;
+  const auto index = tracks.indexAtOrBefore(document_->timeMs());
+  if (!index) return;
+  const Frame& f = tracks[*index];
+  const std::size_t markers = tracks.channels().size() / 3;
+  for (std::size_t m = 0; m < markers; ++m) {
+    const ValueState state = markerState(f, m);
+    painter.setPen(QPen(state == ValueState::observed       ? QColor(80, 230, 120)
+                        : state == ValueState::interpolated ? QColor(240, 160, 40)
+                                                            : QColor(230, 60, 60),
+                        1.5));
+    const QPointF at = target.topLeft() + QPointF(f.values[m * 3], f.values[m * 3 + 1]) * scale;
+    painter.drawEllipse(at, 2.5, 2.5);
   }
 }
 

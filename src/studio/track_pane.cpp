@@ -197,8 +197,26 @@ void TrackPane::showSummary() {
                      .arg(counts_.found)
                      .arg(counts_.lost)
                      .arg(counts_.interpolated);
-  if (document_->trackSummary()) {
-    text += "\n" + QString::fromStdString(document_->trackSummary()->brief());
+  // The tracker's own counts in the studio's words (its lost frames are the ones gap filling
+  // then filled in, so they are not repeated here).
+  if (const auto& summary = document_->trackSummary()) {
+    QStringList turned_away;
+    const std::pair<std::int64_t, const char*> reasons[] = {
+        {summary->rejected_brightness, QT_TR_NOOP("%1 too dim (teeth, skin glints)")},
+        {summary->rejected_area, QT_TR_NOOP("%1 of the wrong size")},
+        {summary->rejected_shape, QT_TR_NOOP("%1 of the wrong shape")},
+        {summary->rejected_envelope, QT_TR_NOOP("%1 outside where the face lets the marker go")}};
+    for (const auto& [count, words] : reasons) {
+      if (count > 0) turned_away << tr(words).arg(count);
+    }
+    if (summary->swaps_resolved > 0) {
+      text += "\n" +
+              tr("%1 mix-ups between neighbouring markers put right.").arg(summary->swaps_resolved);
+    }
+    if (!turned_away.isEmpty()) {
+      text +=
+          "\n" + tr("Bright spots near a marker not taken for it: %1.").arg(turned_away.join(", "));
+    }
   }
   summary_->setStyleSheet({});
   summary_->setText(text);

@@ -3,6 +3,7 @@
 // Help menu.
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QKeyEvent>
 #include <QLineEdit>
 #include <QMessageBox>
@@ -375,4 +376,23 @@ TEST_CASE("Save As renames a project whose name the studio made") {
   REQUIRE(window.saveProjectAs(capture.dir / "helmet day one.json"));
   CHECK(window.document()->displayName() == "helmet day one");
   CHECK(window.windowTitle().contains("helmet day one"));
+}
+
+TEST_CASE("the preview's video inset shows the frame with the markers beside the character") {
+  test::TrackedStudio studio;
+  studio::PreviewPane& preview = *studio.window.previewPane();
+  preview.setRenderSize(480, 360);
+  const QImage plain = preview.image();
+  auto* inset = preview.findChild<QCheckBox*>("videoInset");
+  REQUIRE(inset != nullptr);
+  inset->setChecked(true);
+  const QImage shown = preview.image();
+  REQUIRE(shown.size() == plain.size());
+  // The lower left third holds the video; the upper right is the character as before.
+  int changed_inset = 0;
+  for (int y = 300; y < 350; ++y) {
+    for (int x = 10; x < 150; ++x) changed_inset += shown.pixel(x, y) != plain.pixel(x, y);
+  }
+  CHECK(changed_inset > 1000);
+  CHECK(shown.copy(300, 0, 180, 150) == plain.copy(300, 0, 180, 150));
 }

@@ -6,7 +6,8 @@
 //
 // The camera orbits a target: left drag orbits, middle drag pans, the wheel zooms; Front, ¾ and
 // Side are presets; Frame head (F) fits the head's bounds in the view. With "Follow neck" the
-// target follows the head's centre as the neck turns, so the head stays framed.
+// target follows the head's centre as the neck turns, so the head stays framed. "Video inset"
+// draws the video frame with the tracked markers in a corner, to compare face and character.
 //
 // Play / Pause plays the recording's audio (decoded to a WAV in the background when the project
 // opens) with Qt Multimedia and moves the cursor from a
@@ -92,6 +93,7 @@ class PreviewPane : public QWidget {
   void render();
   void pose();  // sets the renderer's pose at the cursor; throws for a model lacking a bone
   void applyCamera();
+  void drawVideoInset();
   void makeRenderer(int width_px, int height_px);
   void tick();
   void prepareAudio();
