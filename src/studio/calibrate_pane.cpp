@@ -7,6 +7,7 @@
 #include <QPushButton>
 #include <QSpinBox>
 #include <QToolButton>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -306,7 +307,31 @@ void CalibratePane::detect() {
     identification_ = markers::identifyPoints(layout, calibration->positions(Expression::neutral),
                                               markers::centres(candidates_), options);
   } else {
-    identification_ = markers::identifyCandidates(layout, candidates_);
+    // As calibration identifies the neutral: regions too dim at their brightest to be tape
+    // (teeth, skin glints; CalibrateOptions::min_peak_ratio of the median peak) take no part, so
+    // the overlay does not name a tooth that calibration will refuse.
+    std::vector<double> peaks;
+    for (const markers::Candidate& c : candidates_) {
+      if (c.peak_luma > 0.0) peaks.push_back(c.peak_luma);
+    }
+    double min_peak = 0.0;
+    if (!peaks.empty()) {
+      std::nth_element(peaks.begin(), peaks.begin() + static_cast<std::ptrdiff_t>(peaks.size() / 2),
+                       peaks.end());
+      min_peak = markers::CalibrateOptions{}.min_peak_ratio * peaks[peaks.size() / 2];
+    }
+    std::vector<std::size_t> kept;
+    std::vector<markers::Candidate> bright;
+    for (std::size_t c = 0; c < candidates_.size(); ++c) {
+      if (candidates_[c].peak_luma > 0.0 && candidates_[c].peak_luma < min_peak) continue;
+      kept.push_back(c);
+      bright.push_back(candidates_[c]);
+    }
+    identification_ = markers::identifyCandidates(layout, bright);
+    for (auto& c : identification_.candidate_of_marker) {
+      if (c) c = kept[*c];
+    }
+    for (std::size_t& c : identification_.extra_candidates) c = kept[c];
   }
   std::vector<FrameMark> marks;
   std::vector<QString> names(candidates_.size());
