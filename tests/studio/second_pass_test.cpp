@@ -396,3 +396,38 @@ TEST_CASE("the preview's video inset shows the frame with the markers beside the
   CHECK(changed_inset > 1000);
   CHECK(shown.copy(300, 0, 180, 150) == plain.copy(300, 0, 180, 150));
 }
+
+TEST_CASE("the timeline shows the recording's audio as a waveform") {
+  test::StudioCapture capture;
+  studio::MainWindow window;
+  REQUIRE(window.openProject(capture.project));
+  studio::TimelineWidget& timeline = *window.timeline();
+  if (timeline.audioJob()->isRunning()) timeline.audioJob()->wait();
+  REQUIRE(window.document()->videoInfo().has_audio);  // the synthetic capture speaks
+  const std::vector<float>& envelope = timeline.envelope();
+  REQUIRE_FALSE(envelope.empty());
+  const auto expected =
+      window.document()->videoInfo().duration_ms / studio::TimelineWidget::kEnvelopeStepMs;
+  CHECK(std::abs(static_cast<std::int64_t>(envelope.size()) - expected) <= 5);
+  CHECK(*std::max_element(envelope.begin(), envelope.end()) > 0.01f);
+}
+
+TEST_CASE("the wheel zooms the calibrate frame at the mouse and Fit shows it whole") {
+  test::StudioCapture capture;
+  studio::MainWindow window;
+  window.show();
+  REQUIRE(window.openProject(capture.project));
+  studio::FrameView& view = *window.calibratePane()->frameView();
+  view.resize(640, 360);
+  const QPointF at(400, 150);
+  const auto before = view.framePixelAt(at);
+  REQUIRE(before.has_value());
+  wheel(&view, at, 3, Qt::NoModifier);
+  CHECK(view.zoom() > 1.9);
+  const auto after = view.framePixelAt(at);
+  REQUIRE(after.has_value());
+  CHECK(std::abs(after->x() - before->x()) < 1.0);  // the pixel under the mouse stays
+  CHECK(std::abs(after->y() - before->y()) < 1.0);
+  view.fitToView();
+  CHECK(view.zoom() == 1.0);
+}
