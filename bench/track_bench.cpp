@@ -11,9 +11,12 @@
 //   lost             share of frames where the marker is truly visible but reported `lost`
 // Speed: tracking alone (detections in memory) and reading the detections CSV + tracking, fps.
 //
-// Usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress]
+// Usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] [--hazards normal|hard]
 //   defaults 3 seeds, 100 s = 3000 frames each; --stress renders poorer conditions (3x wobble,
-//   twice the noise, brighter skin, uneven light).
+//   twice the noise, brighter skin, uneven light); --hazards renders footage the tracker was not
+//   tuned to (issue 11: teeth rows, tucks behind the teeth, rectangular tape, glints, placement
+//   off the template; synth::applyHazardPreset). A capture whose automatic calibration fails is
+//   reported and skipped.
 #include <QFile>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -149,6 +152,8 @@ int main(int argc, char** argv) {
   double duration_s = 100.0;
   bool fresh = false;
   bool stress = false;
+  synth::Hazards hazards = synth::Hazards::none;
+  std::string hazards_word = "none";
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
@@ -159,8 +164,14 @@ int main(int argc, char** argv) {
       fresh = true;
     else if (!std::strcmp(argv[i], "--stress"))
       stress = true;
-    else {
-      std::fprintf(stderr, "usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress]\n");
+    else if (!std::strcmp(argv[i], "--hazards") && i + 1 < argc &&
+             synth::hazardsFromString(argv[i + 1])) {
+      hazards_word = argv[++i];
+      hazards = *synth::hazardsFromString(hazards_word);
+    } else {
+      std::fprintf(stderr,
+                   "usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] "
+                   "[--hazards none|normal|hard]\n");
       return 2;
     }
   }
@@ -171,9 +182,12 @@ int main(int argc, char** argv) {
     double track_seconds = 0.0, read_track_seconds = 0.0;
     std::int64_t tracked_frames = 0;
     TrackSummary last_summary;
+    int calibration_failures = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       char name[64];
-      std::snprintf(name, sizeof name, "seed%d-%gs%s", seed, duration_s, stress ? "-stress" : "");
+      std::snprintf(name, sizeof name, "seed%d-%gs%s%s%s", seed, duration_s,
+                    stress ? "-stress" : "", hazards == synth::Hazards::none ? "" : "-hazards-",
+                    hazards == synth::Hazards::none ? "" : hazards_word.c_str());
       const fs::path dir = root / name;
       const fs::path video = dir / "capture.mp4";
       const fs::path detections = dir / "detections.csv";
@@ -192,6 +206,7 @@ int main(int argc, char** argv) {
           capture.face.face_luma = 95.0;
           capture.face.lighting_gradient = 0.6;
         }
+        synth::applyHazardPreset(capture, hazards);
         const double t0 = now();
         const auto summary = synth::generateCapture(capture, dir);
         std::printf("seed %d: generated %s in %.1f s\n", seed, summary.brief().c_str(), now() - t0);
@@ -206,7 +221,14 @@ int main(int argc, char** argv) {
       CalibrateVideoOptions cal;
       cal.layout = defaultMarkerLayout();
       cal.times_ms = calibrationTimes(dir / "truth" / "capture.json");
-      const Calibration calibration = calibrateVideo(video, cal);
+      Calibration calibration;
+      try {
+        calibration = calibrateVideo(video, cal);
+      } catch (const InputError& e) {
+        ++calibration_failures;
+        std::printf("seed %d: automatic calibration FAILED: %s\n", seed, e.what());
+        continue;
+      }
       const Clip truth = readTracksCsv(dir / "truth" / "markers.csv");
       ids = calibration.layout.ids();
 
@@ -254,9 +276,12 @@ int main(int argc, char** argv) {
     }
     char title[160];
     std::snprintf(title, sizeof title,
-                  "Optimal method (default), %d seeds x %g s 1280x720 @ 30 fps%s, %lld frames:",
+                  "Optimal method (default), %d seeds x %g s 1280x720 @ 30 fps%s%s%s, %lld frames "
+                  "(%d calibrations failed):",
                   seeds, duration_s, stress ? " (stress: wobble, noise, light)" : "",
-                  static_cast<long long>(tracked_frames));
+                  hazards == synth::Hazards::none ? "" : ", hazards ",
+                  hazards == synth::Hazards::none ? "" : hazards_word.c_str(),
+                  static_cast<long long>(tracked_frames), calibration_failures);
     printTable(title, ids, optimal_total);
     printTable("Thesis method (weight (3.2), greedy loop, re-identification), same frames:", ids,
                thesis_total);

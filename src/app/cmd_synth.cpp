@@ -83,6 +83,12 @@ int runSynth(const QStringList& args) {
        "MS", QString::number(d.sensor_lead_ms)},
       {"head-motion", withDefault("Head script of the sensor log: rest, slow, fast, walk.", "slow"),
        "NAME", "slow"},
+      {"hazards",
+       "Footage the tracker was not tuned to (issue 11): 'normal' or 'hard' adds teeth as rows "
+       "of bright blobs, lower-lip tucks behind them, rectangular tape, a shiny nose tip, "
+       "placement off the template, vignetting, and sets the wobble, noise, blur and crf that go "
+       "with them (later options such as --noise still override). Default none.",
+       "LEVEL", "none"},
       {"no-audio", "Write no audio track."},
       {"no-sensors", "Write no sensor log and no head truth."},
       {"layout", "Marker layout file (default: the bundled thesis-12).", "FILE"},
@@ -93,6 +99,12 @@ int runSynth(const QStringList& args) {
     requirePositional(parser, 0, "no positional arguments");
     synth::CaptureOptions options;
     options.seed = static_cast<std::uint64_t>(optionInt(parser, "seed"));
+    const auto hazards = synth::hazardsFromString(optionString(parser, "hazards"));
+    if (!hazards) {
+      throw UsageError{"--hazards '" + optionString(parser, "hazards") +
+                       "' must be none, normal or hard"};
+    }
+    synth::applyHazardPreset(options, *hazards);
     options.duration_s = optionDouble(parser, "duration");
     options.fps = optionDouble(parser, "fps");
     const auto [width, height] = optionSize(parser, "size");
@@ -100,13 +112,25 @@ int runSynth(const QStringList& args) {
     options.height = height;
     options.vfr = parser.isSet("vfr");
     options.rotation_deg = static_cast<int>(optionInt(parser, "rotation"));
-    options.face.noise_luma = optionDouble(parser, "noise");
-    options.face.lighting_gradient = optionDouble(parser, "lighting");
-    options.face.face_luma = optionDouble(parser, "brightness");
+    if (parser.isSet("noise") || *hazards == synth::Hazards::none) {
+      options.face.noise_luma = optionDouble(parser, "noise");
+    }
+    if (parser.isSet("lighting") || *hazards == synth::Hazards::none) {
+      options.face.lighting_gradient = optionDouble(parser, "lighting");
+    }
+    if (parser.isSet("brightness") || *hazards == synth::Hazards::none) {
+      options.face.face_luma = optionDouble(parser, "brightness");
+    }
     options.face.marker_size = optionDouble(parser, "marker-size");
-    options.face.exposure_ms = optionDouble(parser, "exposure");
-    options.face.wobble_px = optionDouble(parser, "wobble");
-    options.crf = static_cast<int>(optionInt(parser, "crf"));
+    if (parser.isSet("exposure") || *hazards == synth::Hazards::none) {
+      options.face.exposure_ms = optionDouble(parser, "exposure");
+    }
+    if (parser.isSet("wobble") || *hazards == synth::Hazards::none) {
+      options.face.wobble_px = optionDouble(parser, "wobble");
+    }
+    if (parser.isSet("crf") || *hazards == synth::Hazards::none) {
+      options.crf = static_cast<int>(optionInt(parser, "crf"));
+    }
     options.preset = optionString(parser, "preset");
     options.b_frames = static_cast<int>(optionInt(parser, "b-frames"));
     options.sensor_lead_ms = optionInt(parser, "sensor-lead");

@@ -110,6 +110,26 @@ Status CaptureOptions::validate() const {
   return Status::ok();
 }
 
+void applyHazardPreset(CaptureOptions& options, Hazards hazards) {
+  options.face.hazards = hazards;
+  if (hazards == Hazards::none) return;
+  const bool hard = hazards == Hazards::hard;
+  options.face.wobble_px = hard ? 8.0 : 4.0;
+  options.face.wobble_deg = hard ? 4.0 : 2.5;
+  options.face.noise_luma = hard ? 5.0 : 3.0;
+  options.face.exposure_ms = hard ? 16.0 : 12.0;
+  options.face.face_luma = hard ? 95.0 : 80.0;
+  options.face.lighting_gradient = hard ? 0.6 : 0.4;
+  options.crf = hard ? 26 : 23;
+}
+
+std::optional<Hazards> hazardsFromString(const std::string& word) {
+  if (word == "none") return Hazards::none;
+  if (word == "normal") return Hazards::normal;
+  if (word == "hard") return Hazards::hard;
+  return std::nullopt;
+}
+
 std::vector<std::int64_t> captureFrameTimes(const CaptureOptions& options) {
   std::vector<std::int64_t> times;
   const auto end_ms = static_cast<std::int64_t>(std::llround(options.duration_s * 1000.0));
@@ -319,7 +339,7 @@ CaptureSummary generateCapture(const CaptureOptions& options, const std::filesys
     writeGenericCsv(recording, folder / "sensors.csv");
     sensors::writeHeadCsv(log.head_truth, folder / "truth" / "head.csv");
     sensors::writeHeadCsv(headAtFrames(log.head_truth, times),
-                           folder / "truth" / "head_frames.csv");
+                          folder / "truth" / "head_frames.csv");
   }
 
   // capture.json: what a test or the demo needs to know about this capture.
@@ -333,6 +353,11 @@ CaptureSummary generateCapture(const CaptureOptions& options, const std::filesys
   json << "  \"coded_size\": [" << options.width << ", " << options.height << "],\n";
   json << "  \"displayed_size\": [" << shown_w << ", " << shown_h << "],\n";
   json << "  \"rotation_deg\": " << options.rotation_deg << ",\n";
+  json << "  \"hazards\": \""
+       << (options.face.hazards == Hazards::none
+               ? "none"
+               : (options.face.hazards == Hazards::hard ? "hard" : "normal"))
+       << "\",\n";
   json << "  \"layout\": " << jsonString(layout.name) << ",\n";
   json << "  \"layout_file\": "
        << jsonString(options.layout_file.empty() ? "" : options.layout_file.string()) << ",\n";

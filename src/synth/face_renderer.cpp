@@ -182,6 +182,26 @@ struct FaceRenderer::Impl {
   std::array<std::vector<Wave>, 4> wobble;  // dx, dy, angle, scale
   double skin_lid_luma = 0.0;
 
+  // Hazards (issue 11); all empty / zero with Hazards::none.
+  bool hz = false;
+  struct Tooth {
+    double u = 0.0;       // face units across the mouth
+    double area = 0.0;    // px2
+    double luma = 0.0;    // 0..255
+    double jitter = 0.0;  // px along the face's up
+  };
+  std::vector<Tooth> upper_teeth, lower_teeth;
+  double lower_gap_px = 0.0;   // lower row centre above the lower-lip tape
+  double tuck_open = 0.0;      // jaw opening held while the lower lip is tucked
+  std::vector<double> mu, mv;  // each marker's placed neutral position, face units
+  struct Tape {
+    double aspect = 1.0, cos_a = 1.0, sin_a = 0.0, area_scale = 1.0;
+  };
+  std::vector<Tape> tape;
+  std::size_t lower_lip = 0, control = 0;
+  double nose_glint_peak = 0.0, eye_glint_peak = 0.0, glint_phase = 0.0;
+  std::vector<std::uint16_t> vignette;  // luma factor x 256
+
   Impl(const FaceRenderOptions& options, const markers::MarkerLayout& l, const CaptureScript& sc)
       : o(options), layout(l), script(sc) {}
 
@@ -257,6 +277,13 @@ struct FaceRenderer::Impl {
     wobble[2] = {{0.6 * o.wobble_deg, motion.uniform(0.15, 0.5), motion.uniform(0, 2 * kPi)},
                  {0.4 * o.wobble_deg, motion.uniform(0.7, 1.5), motion.uniform(0, 2 * kPi)}};
     wobble[3] = {{0.006 * o.wobble_px / 2.5, motion.uniform(0.1, 0.4), motion.uniform(0, 2 * kPi)}};
+    for (std::size_t mi = 0; mi < layout.markers.size(); ++mi) {
+      mu.push_back(layout.markers[mi].neutral_x);
+      mv.push_back(layout.markers[mi].neutral_y);
+      if (layout.markers[mi].id == "lip_lower") lower_lip = mi;
+    }
+    if (!layout.control_markers.empty()) control = layout.indexOf(layout.control_markers.front());
+    if (o.hazards != Hazards::none) setupHazards(root.fork(14));
 
     renderBase(shapes.next());
 
@@ -267,6 +294,175 @@ struct FaceRenderer::Impl {
           std::clamp(std::lround(noise_random.normal() * o.noise_luma), -127L, 127L));
     }
     stretched.create(H, W, CV_8UC1);
+  }
+
+  void setupHazards(Random r) {
+    hz = true;
+    const bool hard = o.hazards == Hazards::hard;
+    wobble[3][0].amplitude = hard ? 0.03 : 0.015;
+    // Placement off the template: brows and cheeks up to 12 % / 25 % of the face's size, the
+    // mouth's tape less (it stays on the lip), the control marker on the nose in `hard`.
+    const double deviation = hard ? 0.25 : 0.12;
+    for (std::size_t mi = 0; mi < layout.markers.size(); ++mi) {
+      const auto& spec = layout.markers[mi];
+      const bool mouth =
+          std::abs(spec.neutral_x) < 0.35 && spec.neutral_y > 0.5 && spec.neutral_y < 0.9;
+      double limit = deviation;
+      if (mouth) limit = (std::abs(spec.neutral_x) < 0.1 ? 0.2 : 0.35) * deviation;
+      if (spec.neutral_y > 0.9) limit = 0.5 * deviation;  // chin
+      if (mi == control) limit = 0.3 * deviation;
+      const double angle = r.uniform(0.0, 2.0 * kPi);
+      const double radius = limit * std::sqrt(r.uniform());
+      double du = radius * std::cos(angle), dv = radius * std::sin(angle);
+      if (mi == lower_lip) dv = std::clamp(dv, -0.02, 0.04);
+      if (spec.neutral_y < -0.15) dv = std::clamp(dv, -0.1, 0.08);  // brows stay above the eyes
+      if (mi == control && hard) dv += 0.2;
+      mu[mi] += du;
+      mv[mi] += dv;
+      Tape t;
+      t.aspect = r.uniform(1.0, hard ? 2.6 : 2.0);
+      const double a = r.uniform(0.0, kPi);
+      t.cos_a = std::cos(a);
+      t.sin_a = std::sin(a);
+      t.area_scale = r.uniform(0.7, 1.4);
+      tape.push_back(t);
+    }
+    // Teeth: a tape piece's area is about 10.8 sigma^2 (the pixels lifted by 64 or more).
+    const double tape_area = 10.8 * sq(0.0105 * o.marker_size * s);
+    const double luma_lo = hard ? 190.0 : 150.0, luma_hi = hard ? 245.0 : 225.0;
+    for (int k = 0; k < 6; ++k) {
+      upper_teeth.push_back({(k - 2.5) * 0.040, tape_area * r.uniform(0.7, 1.5),
+                             r.uniform(luma_lo, luma_hi), r.uniform(-1.5, 1.5) * res});
+    }
+    for (int k = 0; k < 6; ++k) {
+      lower_teeth.push_back({(k - 2.5) * 0.036, tape_area * r.uniform(0.5, 1.1),
+                             r.uniform(luma_lo, luma_hi), r.uniform(-1.5, 1.5) * res});
+    }
+    lower_gap_px = r.uniform(10.0, 25.0) * res;
+    tuck_open = r.uniform(0.12, 0.22);
+    nose_glint_peak = hard ? r.uniform(225.0, 250.0) : r.uniform(170.0, 210.0);
+    eye_glint_peak = hard ? 240.0 : 200.0;
+    glint_phase = r.uniform(0.0, 2.0 * kPi);
+    const double strength = hard ? 0.4 : 0.25;
+    vignette.resize(static_cast<std::size_t>(W) * H);
+    const double r2max = sq(0.5 * W) + sq(0.5 * H);
+    for (int j = 0; j < H; ++j) {
+      for (int i = 0; i < W; ++i) {
+        const double r2 = (sq(i + 0.5 - 0.5 * W) + sq(j + 0.5 - 0.5 * H)) / r2max;
+        vignette[static_cast<std::size_t>(j) * W + i] =
+            static_cast<std::uint16_t>(std::lround(256.0 * (1.0 - strength * r2)));
+      }
+    }
+  }
+
+  // The script's face, with the jaw held a little open around lower-lip tucks (hazards).
+  Expression expressionAt(double t) const {
+    Expression e = script.at(t);
+    if (!hz) return e;
+    double hold = 0.0;
+    for (const TimeSpan& span : script.lowerLipHidden()) {
+      if (span.start_s > t + 0.2) break;
+      hold = std::max(hold, std::min(smoothstep((t - span.start_s + 0.12) / 0.12),
+                                     smoothstep((span.end_s + 0.12 - t) / 0.12)));
+    }
+    e.jaw_open = std::max(e.jaw_open, tuck_open * hold);
+    return e;
+  }
+
+  // Coverage (0..1) of a soft-edged rotated rectangle at local offset (lx, ly).
+  static double rectCoverage(double lx, double ly, double hw, double hh, double soft) {
+    return smoothstep((hw - std::abs(lx) + soft) / (2.0 * soft)) *
+           smoothstep((hh - std::abs(ly) + soft) / (2.0 * soft));
+  }
+
+  // Rectangular tape smeared over `centres` (added, like a blob); returns the pixels lifted by at
+  // least 64 levels.
+  int addRect(cv::Mat& frame, const std::vector<cv::Point2d>& centres, double hw, double hh,
+              double cos_a, double sin_a, double peak) {
+    const double soft = 0.9 * std::max(1.0, res);
+    double min_x = 1e18, min_y = 1e18, max_x = -1e18, max_y = -1e18;
+    for (const auto& c : centres) {
+      min_x = std::min(min_x, c.x);
+      max_x = std::max(max_x, c.x);
+      min_y = std::min(min_y, c.y);
+      max_y = std::max(max_y, c.y);
+    }
+    const double reach = std::hypot(hw, hh) + 2.0 * soft + 1.0;
+    const int i0 = std::max(0, static_cast<int>(std::floor(min_x - reach)));
+    const int i1 = std::min(W - 1, static_cast<int>(std::ceil(max_x + reach)));
+    const int j0 = std::max(0, static_cast<int>(std::floor(min_y - reach)));
+    const int j1 = std::min(H - 1, static_cast<int>(std::ceil(max_y + reach)));
+    int area = 0;
+    const double share = peak / static_cast<double>(centres.size());
+    for (int j = j0; j <= j1; ++j) {
+      auto* p = frame.ptr<std::uint8_t>(j);
+      for (int i = i0; i <= i1; ++i) {
+        double add = 0.0;
+        for (const auto& c : centres) {
+          const double dx = i + 0.5 - c.x, dy = j + 0.5 - c.y;
+          add += rectCoverage(cos_a * dx + sin_a * dy, -sin_a * dx + cos_a * dy, hw, hh, soft);
+        }
+        add *= share;
+        if (add >= 64.0) ++area;
+        if (add < 0.5) continue;
+        p[i] = static_cast<std::uint8_t>(std::min(255L, p[i] + std::lround(add)));
+      }
+    }
+    return area;
+  }
+
+  // An opaque soft rectangle (a tooth) blended toward `luma` by `alpha`.
+  void paintRect(cv::Mat& frame, cv::Point2d c, double hw, double hh, double cos_a, double sin_a,
+                 double luma, double alpha) {
+    if (alpha <= 0.0) return;
+    const double soft = 1.2 * std::max(1.0, res);
+    const double reach = std::hypot(hw, hh) + 2.0 * soft + 1.0;
+    const int i0 = std::max(0, static_cast<int>(std::floor(c.x - reach)));
+    const int i1 = std::min(W - 1, static_cast<int>(std::ceil(c.x + reach)));
+    const int j0 = std::max(0, static_cast<int>(std::floor(c.y - reach)));
+    const int j1 = std::min(H - 1, static_cast<int>(std::ceil(c.y + reach)));
+    for (int j = j0; j <= j1; ++j) {
+      auto* p = frame.ptr<std::uint8_t>(j);
+      for (int i = i0; i <= i1; ++i) {
+        const double dx = i + 0.5 - c.x, dy = j + 0.5 - c.y;
+        const double cov =
+            alpha * rectCoverage(cos_a * dx + sin_a * dy, -sin_a * dx + cos_a * dy, hw, hh, soft);
+        if (cov <= 0.002) continue;
+        p[i] = static_cast<std::uint8_t>(std::lround(p[i] + (luma - p[i]) * cov));
+      }
+    }
+  }
+
+  // The teeth as rows of separate blobs (hazards): the upper row fixed to the skull under the
+  // upper lip, the lower row riding on the jaw lower_gap_px above the lower-lip tape.
+  void drawTeeth(cv::Mat& frame, const Expression& e, const Similarity& w, double open_px) {
+    const double up_x = w.sin_a, up_y = -w.cos_a;  // the face's up in the image
+    const double light = std::sqrt(lightAt(cx, cy + 0.7 * s));
+    const double upper_alpha =
+        e.lower_lip_hidden ? 1.0 : smoothstep((open_px - 2.0 * res) / (8.0 * res));
+    const double lower_alpha =
+        e.lower_lip_hidden ? 1.0 : smoothstep((open_px - 6.0 * res) / (10.0 * res));
+    const double pitch_px = 0.038 * s * w.scale;
+    for (const Tooth& tooth : upper_teeth) {
+      double bx, by, x, y;
+      faceToBase(tooth.u, 0.725, bx, by);
+      w.apply(bx, by, x, y);
+      const double hw = 0.39 * pitch_px;
+      const double hh = tooth.area / (4.0 * hw);
+      paintRect(frame, {x + up_x * tooth.jitter, y + up_y * tooth.jitter}, hw, hh, w.cos_a, w.sin_a,
+                tooth.luma * light, upper_alpha);
+    }
+    const double lip_u = mu.empty() ? 0.0 : mu[lower_lip];
+    const double lip_v = mv.empty() ? 0.78 : mv[lower_lip];
+    for (const Tooth& tooth : lower_teeth) {
+      double x, y;
+      facePoint(lip_u + tooth.u, lip_v, e, w, x, y);
+      const double lift = lower_gap_px * w.scale + tooth.jitter;
+      const double hw = 0.39 * pitch_px * 0.95;
+      const double hh = tooth.area / (4.0 * hw);
+      paintRect(frame, {x + up_x * lift, y + up_y * lift}, hw, hh, w.cos_a, w.sin_a,
+                tooth.luma * light, lower_alpha);
+    }
   }
 
   // The face at rest, without wobble: shading, texture, nose, eye sockets, eyes.
@@ -458,6 +654,7 @@ struct FaceRenderer::Impl {
         cv::polylines(m, line, false, 255, std::max(1, static_cast<int>(std::lround(2 * res))),
                       cv::LINE_AA, kShift);
       });
+      if (hz) drawTeeth(frame, e, w, 0.0);
     } else {
       blend(frame, mouth_box, -1.0, 0.86, [&](cv::Mat& m, cv::Point origin) {
         std::vector<std::vector<cv::Point>> p{polygon(upper_outer, upper_inner, origin),
@@ -466,7 +663,15 @@ struct FaceRenderer::Impl {
       });
       // The opening, dark, with the teeth lit by the phone's light.
       const double open_px = lower_inner[kPoints / 2].y - upper_inner[kPoints / 2].y;
-      if (open_px > 0.8) {
+      if (hz) {
+        if (open_px > 0.8) {
+          blend(frame, mouth_box, 10.0, 0.0, [&](cv::Mat& m, cv::Point origin) {
+            std::vector<std::vector<cv::Point>> p{polygon(upper_inner, lower_inner, origin)};
+            cv::fillPoly(m, p, 255, cv::LINE_AA, kShift);
+          });
+        }
+        drawTeeth(frame, e, w, open_px);
+      } else if (open_px > 0.8) {
         blend(frame, mouth_box, 10.0, 0.0, [&](cv::Mat& m, cv::Point origin) {
           std::vector<std::vector<cv::Point>> p{polygon(upper_inner, lower_inner, origin)};
           cv::fillPoly(m, p, 255, cv::LINE_AA, kShift);
@@ -602,7 +807,7 @@ struct FaceRenderer::Impl {
 
   void render(double t, std::int64_t frame_index, std::uint8_t* luma,
               std::vector<MarkerTruth>& truth) {
-    const Expression e = script.at(t);
+    const Expression e = expressionAt(t);
     const Similarity w = wobbleAt(t);
     stretchJaw(e.jaw_open);
     cv::Mat frame(H, W, CV_8UC1, luma);
@@ -640,16 +845,15 @@ struct FaceRenderer::Impl {
     truth.assign(count, MarkerTruth{});
     int samples = 1;
     if (exposure_s > 0.0) {
-      const Expression e0 = script.at(t - 0.5 * exposure_s);
-      const Expression e1 = script.at(t + 0.5 * exposure_s);
+      const Expression e0 = expressionAt(t - 0.5 * exposure_s);
+      const Expression e1 = expressionAt(t + 0.5 * exposure_s);
       const Similarity w0 = wobbleAt(t - 0.5 * exposure_s);
       const Similarity w1 = wobbleAt(t + 0.5 * exposure_s);
       double longest = 0.0;
       for (std::size_t mi = 0; mi < count; ++mi) {
-        const auto& spec = layout.markers[mi];
         double x0, y0, x1, y1;
-        facePoint(spec.neutral_x, spec.neutral_y, e0, w0, x0, y0);
-        facePoint(spec.neutral_x, spec.neutral_y, e1, w1, x1, y1);
+        facePoint(mu[mi], mv[mi], e0, w0, x0, y0);
+        facePoint(mu[mi], mv[mi], e1, w1, x1, y1);
         longest = std::max(longest, std::hypot(x1 - x0, y1 - y0) / (marker_sigma_units[mi] * s));
       }
       samples = std::clamp(static_cast<int>(std::ceil(longest / 0.4)), 1, 24);
@@ -657,12 +861,11 @@ struct FaceRenderer::Impl {
     std::vector<std::vector<cv::Point2d>> centres(count);
     for (int k = 0; k < samples; ++k) {
       const double tk = samples == 1 ? t : t - 0.5 * exposure_s + exposure_s * (k + 0.5) / samples;
-      const Expression ek = samples == 1 ? e : script.at(tk);
+      const Expression ek = samples == 1 ? e : expressionAt(tk);
       const Similarity wk = samples == 1 ? w : wobbleAt(tk);
       for (std::size_t mi = 0; mi < count; ++mi) {
-        const auto& spec = layout.markers[mi];
         double x, y;
-        facePoint(spec.neutral_x, spec.neutral_y, ek, wk, x, y);
+        facePoint(mu[mi], mv[mi], ek, wk, x, y);
         centres[mi].emplace_back(x, y);
       }
     }
@@ -681,10 +884,42 @@ struct FaceRenderer::Impl {
         mt.hidden = true;
         continue;
       }
-      const FacePointMotion motion = faceDisplacement(spec.neutral_x, spec.neutral_y, e);
+      const FacePointMotion motion = faceDisplacement(mu[mi], mv[mi], e);
       const double sigma_px = marker_sigma_units[mi] * s * w.scale * std::max(0.4, motion.size);
       const double peak = o.marker_gain * 255.0 * std::sqrt(lightAt(mt.x, mt.y));
-      mt.area_px2 = addBlob(frame, centres[mi], sigma_px, peak);
+      if (hz) {
+        const Tape& shape = tape[mi];
+        const double area = 10.8 * sigma_px * sigma_px * shape.area_scale;
+        const double hw = 0.5 * std::sqrt(area * shape.aspect);
+        const double hh = 0.5 * std::sqrt(area / shape.aspect);
+        // The piece turns with the helmet's roll.
+        const double ca = shape.cos_a * w.cos_a - shape.sin_a * w.sin_a;
+        const double sa = shape.sin_a * w.cos_a + shape.cos_a * w.sin_a;
+        mt.area_px2 = addRect(frame, centres[mi], hw, hh, ca, sa, peak);
+      } else {
+        mt.area_px2 = addBlob(frame, centres[mi], sigma_px, peak);
+      }
+    }
+
+    if (hz) {
+      // A shiny nose tip about 20 px (at 720p) beside the control marker, flickering as the
+      // helmet moves; brighter eye glints.
+      const double flicker = 0.75 + 0.25 * std::sin(2.0 * kPi * 0.37 * t + glint_phase);
+      double bx, by, x, y;
+      faceToBase(mu[control] + 0.035, mv[control] + 0.045, bx, by);
+      w.apply(bx, by, x, y);
+      addBlob(frame, {cv::Point2d(x, y)}, 0.008 * s, nose_glint_peak * flicker);
+      if (e.blink < 0.5) {
+        for (double side : {-1.0, 1.0}) {
+          faceToBase(side * (kEyeU - 0.02), kEyeV - 0.012, bx, by);
+          w.apply(bx, by, x, y);
+          addBlob(frame, {cv::Point2d(x, y)}, 0.0045 * s, eye_glint_peak * flicker);
+        }
+      }
+      const std::size_t total = static_cast<std::size_t>(W) * H;
+      for (std::size_t p = 0; p < total; ++p) {
+        luma[p] = static_cast<std::uint8_t>((luma[p] * vignette[p] + 128) >> 8);
+      }
     }
 
     // Sensor noise.

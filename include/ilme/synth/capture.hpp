@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,14 @@ struct CaptureOptions {
   std::filesystem::path layout_file;  // marker layout; empty = the bundled thesis-12
   Status validate() const;
 };
+
+// Sets `options` for footage with the hazards of issue 11 (face_renderer.hpp Hazards): the
+// hazards themselves plus the conditions that go with them. normal: wobble 4 px / 2.5 deg, noise
+// 3, exposure 12 ms, skin 80, light gradient 0.4, crf 23; hard: wobble 8 px / 4 deg, noise 5,
+// exposure 16 ms, skin 95, gradient 0.6, crf 26. `none` leaves the options as they are.
+void applyHazardPreset(CaptureOptions& options, Hazards hazards);
+// "none", "normal", "hard" (the command line's words); nullopt for any other word.
+std::optional<Hazards> hazardsFromString(const std::string& word);
 
 // Frame times of a capture (integer ms, strictly increasing, first 0), as written to the MP4.
 std::vector<std::int64_t> captureFrameTimes(const CaptureOptions& options);

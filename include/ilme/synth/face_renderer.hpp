@@ -27,22 +27,39 @@
 
 namespace ilme::synth {
 
+// Hazards of real footage the tracker was not tuned to (issue 11), off by default:
+//  - teeth as rows of separate bright blobs (upper row under the upper lip, lower row riding on
+//    the jaw 10..25 px at 720p above the lower-lip tape), each 0.5..1.5x a tape piece's area,
+//    luma 150..225 (normal) or 190..245 (hard) against the tape's saturated 255, shown as the jaw
+//    opens; while the lower lip is tucked (hidden) the jaw stays a little open and the lower row
+//    shows just above where the tape was;
+//  - rectangular tape pieces at random angles, aspects and sizes;
+//  - a shiny nose tip about 20 px (at 720p) beside the control marker, brighter eye glints;
+//  - per-actor placement off the layout's nominal positions (up to 12 % / 25 % of the face's
+//    size for brows and cheeks, less on the lips; in `hard` the control marker sits 0.2 face
+//    units lower, on the nose);
+//  - vignetting and a helmet wobble with scale (rotation and shift come from wobble_px/deg).
+// The capture's conditions that go with them (wobble, noise, blur, bitrate) are set by
+// applyHazardPreset (capture.hpp).
+enum class Hazards { none, normal, hard };
+
 struct FaceRenderOptions {
-  int width = 1280;                // displayed image width, px (even)
-  int height = 720;                // displayed image height, px (even)
-  std::uint64_t seed = 1;          // skin texture, marker sizes, wobble, noise
-  double face_scale = 1.0;         // face size relative to the default (1 face unit =
-                                   // 0.5 * min(width, height) px); 0.6..1.3 keeps it in view
-  double face_luma = 72.0;         // skin brightness facing the camera, luma levels 0..255;
-                                   // phones with the exposure dropped for the tape: 40..90
-  double lighting_gradient = 0.3;  // 0 even light .. 1 one side half as bright; uneven LED light
-  double noise_luma = 2.0;         // sensor noise, standard deviation in luma levels; 0..8
-  double marker_size = 1.0;        // marker blob size factor (1 = about 150 px2 at 720p)
-  double marker_gain = 1.4;        // peak marker brightness over white (>1 saturates the core)
-  double exposure_ms = 10.0;       // shutter time: markers smear along their motion over it;
-                                   // 0 = sharp
-  double wobble_px = 2.5;          // helmet wobble amplitude at 720p (scales with resolution)
-  double wobble_deg = 1.5;         // helmet wobble rotation amplitude, degrees
+  int width = 1280;                 // displayed image width, px (even)
+  int height = 720;                 // displayed image height, px (even)
+  std::uint64_t seed = 1;           // skin texture, marker sizes, wobble, noise
+  double face_scale = 1.0;          // face size relative to the default (1 face unit =
+                                    // 0.5 * min(width, height) px); 0.6..1.3 keeps it in view
+  double face_luma = 72.0;          // skin brightness facing the camera, luma levels 0..255;
+                                    // phones with the exposure dropped for the tape: 40..90
+  double lighting_gradient = 0.3;   // 0 even light .. 1 one side half as bright; uneven LED light
+  double noise_luma = 2.0;          // sensor noise, standard deviation in luma levels; 0..8
+  double marker_size = 1.0;         // marker blob size factor (1 = about 150 px2 at 720p)
+  double marker_gain = 1.4;         // peak marker brightness over white (>1 saturates the core)
+  double exposure_ms = 10.0;        // shutter time: markers smear along their motion over it;
+                                    // 0 = sharp
+  double wobble_px = 2.5;           // helmet wobble amplitude at 720p (scales with resolution)
+  double wobble_deg = 1.5;          // helmet wobble rotation amplitude, degrees
+  Hazards hazards = Hazards::none;  // see Hazards above
   Status validate() const;
 };
 
