@@ -106,6 +106,7 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
       out.set(i * 3, obs[i].x, state);
       out.set(i * 3 + 1, obs[i].y, state);
       out.set(i * 3 + 2, obs[i].area_px2, state);
+      out.confidence.push_back(static_cast<float>(obs[i].confidence));
     }
     result.tracks.append(std::move(out));
     if ((++count & 255) == 0) {

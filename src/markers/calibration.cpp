@@ -10,6 +10,7 @@
 #include <numbers>
 #include <set>
 
+#include "ilme/markers/tracker.hpp"
 #include "ilme/model/atomic_file.hpp"
 
 namespace ilme::markers {
@@ -484,9 +485,37 @@ Calibration calibrate(const CalibrationInput& input, const CalibrateOptions& opt
   };
   std::vector<double> peaks;
   for (const auto& cand : input.frames[0].candidates) peaks.push_back(cand.peak_luma);
-  c.at(Expression::neutral).markers =
-      identifyExpression(input, Expression::neutral, nominal, options.identify, snap,
-                         options.min_peak_ratio * median_peak(peaks), nullptr);
+  // Actors' faces and tape placement differ from the layout's nominal positions: when the
+  // nominal fit leaves markers unidentified, try again with a wider outlier radius and without
+  // the regions clearly dimmer than tape (skin glints: the nose tip, the eyes). The neutral's
+  // own geometry then becomes the reference for min and max.
+  const double min_peak_neutral = options.min_peak_ratio * median_peak(peaks);
+  try {
+    c.at(Expression::neutral).markers = identifyExpression(
+        input, Expression::neutral, nominal, options.identify, snap, min_peak_neutral, nullptr);
+  } catch (const InputError&) {
+    CalibrationInput bright = input;
+    auto& candidates = bright.frames[static_cast<std::size_t>(Expression::neutral)].candidates;
+    std::vector<double> means;
+    for (const auto& cand : candidates) means.push_back(cand.mean_luma);
+    const double typical = median_peak(means);
+    std::erase_if(candidates, [&](const Candidate& cand) {
+      return cand.mean_luma > 0.0 && cand.mean_luma < 0.8 * typical;
+    });
+    bool done = false;
+    for (double fraction : {0.55, 0.8}) {
+      IdentifyOptions wider = options.identify;
+      wider.outlier_fraction = std::max(wider.outlier_fraction, fraction);
+      try {
+        c.at(Expression::neutral).markers = identifyExpression(
+            bright, Expression::neutral, nominal, wider, snap, min_peak_neutral, nullptr);
+        done = true;
+        break;
+      } catch (const InputError&) {
+      }
+    }
+    if (!done) throw;
+  }
   c.image_from_face = Similarity2d::fit(nominal, c.positions(Expression::neutral), [&] {
     // Keep the mirroring the identification chose.
     const auto p = c.positions(Expression::neutral);
@@ -507,11 +536,48 @@ Calibration calibrate(const CalibrationInput& input, const CalibrateOptions& opt
   relative.min_scale = 0.75;
   relative.max_scale = 1.33;
   const std::vector<Point2d> neutral = c.positions(Expression::neutral);
+  // With the mouth open the teeth show as rows of bright blobs between the lips, and may merge
+  // into wide regions: neither is tape. Rows (the teeth's signature, tracker.hpp toothLike),
+  // regions far larger or more elongated than any neutral marker take no part in min and max.
+  CalibrationInput open_mouth = input;
+  {
+    Point2d across = c.image_from_face.applyVector({1.0, 0.0});
+    const double len = std::hypot(across.x, across.y);
+    across = len > 0.0 ? (1.0 / len) * across : Point2d{1.0, 0.0};
+    double gap = 0.075 * c.faceScalePx();
+    for (std::size_t i = 0; i < neutral.size(); ++i) {
+      for (std::size_t k = i + 1; k < neutral.size(); ++k) {
+        const Point2d d = neutral[k] - neutral[i];
+        const double dx = std::abs(d.x * across.x + d.y * across.y);
+        const double dy = std::abs(-d.x * across.y + d.y * across.x);
+        if (dy <= 0.4 * dx) gap = std::min(gap, 0.6 * dx);
+      }
+    }
+    double max_area = 0.0, max_elongation = 1.0;
+    for (const auto& m : c.at(Expression::neutral).markers) {
+      max_area = std::max(max_area, m.area_px2);
+      max_elongation = std::max(max_elongation, m.elongation);
+    }
+    for (Expression e : {Expression::min, Expression::max}) {
+      auto& candidates = open_mouth.frames[static_cast<std::size_t>(e)].candidates;
+      const std::vector<char> tooth = toothLike(candidates, across, gap);
+      std::vector<Candidate> kept;
+      for (std::size_t j = 0; j < candidates.size(); ++j) {
+        const Candidate& cand = candidates[j];
+        if (tooth[j] || (max_area > 0.0 && cand.area_px2 > 4.0 * max_area) ||
+            cand.elongation > std::max(3.5, 1.5 * max_elongation)) {
+          continue;
+        }
+        kept.push_back(cand);
+      }
+      candidates = std::move(kept);
+    }
+  }
   peaks.clear();
   for (const auto& m : c.at(Expression::neutral).markers) peaks.push_back(m.peak_luma);
   const double min_peak = options.min_peak_ratio * median_peak(peaks);
   for (Expression e : {Expression::min, Expression::max}) {
-    c.at(e).markers = identifyExpression(input, e, neutral, relative, snap, min_peak, nullptr);
+    c.at(e).markers = identifyExpression(open_mouth, e, neutral, relative, snap, min_peak, nullptr);
   }
   throwIfInvalid(c.validate(), "calibration");
   return c;

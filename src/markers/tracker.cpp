@@ -31,6 +31,28 @@ double thesisWeight(Point2d m_min, Point2d m_neutral, Point2d m_max, double m_ar
   return (2.0 * calib_dist_sq + distSq(m_prev, p)) * std::abs(m_area_neutral_px2 - p_area_px2);
 }
 
+std::vector<char> toothLike(const std::vector<Candidate>& candidates, Point2d across,
+                            double max_gap_px) {
+  const std::size_t n = candidates.size();
+  std::vector<char> tooth(n, 0);
+  if (!(max_gap_px > 0.0)) return tooth;
+  const Point2d down{-across.y, across.x};
+  for (std::size_t j = 0; j < n; ++j) {
+    const Candidate& a = candidates[j];
+    for (std::size_t k = j + 1; k < n; ++k) {
+      const Candidate& b = candidates[k];
+      const Point2d d{b.x - a.x, b.y - a.y};
+      const double dx = std::abs(d.x * across.x + d.y * across.y);
+      const double dy = std::abs(d.x * down.x + d.y * down.y);
+      if (dx > max_gap_px || dy > 0.4 * dx) continue;
+      const double ratio = std::max(a.area_px2, 1e-3) / std::max(b.area_px2, 1e-3);
+      if (ratio < 0.4 || ratio > 2.5) continue;
+      tooth[j] = tooth[k] = 1;
+    }
+  }
+  return tooth;
+}
+
 namespace {
 
 // The tunable settings of TrackerOptions by name (docs/tracking.md "Tuning").
@@ -48,7 +70,10 @@ std::vector<std::pair<const char*, double TrackerOptions::*>> tunables() {
           {"max_elongation", &TrackerOptions::max_elongation},
           {"envelope_margin_face", &TrackerOptions::envelope_margin_face},
           {"lost_growth", &TrackerOptions::lost_growth},
-          {"swap_gain_face_sq", &TrackerOptions::swap_gain_face_sq}};
+          {"swap_gain_face_sq", &TrackerOptions::swap_gain_face_sq},
+          {"teeth_row_face", &TrackerOptions::teeth_row_face},
+          {"articulation_face", &TrackerOptions::articulation_face},
+          {"min_confidence", &TrackerOptions::min_confidence}};
 }
 
 }  // namespace
@@ -108,6 +133,15 @@ Status TrackerOptions::validate() const {
   }
   if (!(lost_growth >= 0.0)) return Status::invalid("lost_growth must be >= 0 (default 0.5)");
   if (!(swap_gain_face_sq >= 0.0)) return Status::invalid("swap_gain_face_sq must be >= 0");
+  if (!(teeth_row_face >= 0.0 && teeth_row_face <= 0.5)) {
+    return Status::invalid("teeth_row_face must be in [0, 0.5] (default 0.075; 0 = off)");
+  }
+  if (!(articulation_face >= 0.0 && articulation_face <= 0.5)) {
+    return Status::invalid("articulation_face must be in [0, 0.5] (default 0.022; 0 = off)");
+  }
+  if (!(min_confidence >= 0.0 && min_confidence < 1.0)) {
+    return Status::invalid("min_confidence must be in [0, 1) (default 0.25; 0 = off)");
+  }
   return Status::ok();
 }
 
@@ -134,7 +168,10 @@ std::string TrackSummary::brief() const {
          std::to_string(interpolated()) + " interpolated, " + std::to_string(swaps_resolved) +
          " swaps resolved, rejected: area " + std::to_string(rejected_area) + ", brightness " +
          std::to_string(rejected_brightness) + ", shape " + std::to_string(rejected_shape) +
-         ", envelope " + std::to_string(rejected_envelope);
+         ", envelope " + std::to_string(rejected_envelope) + ", teeth " +
+         std::to_string(rejected_teeth) + ", articulation " +
+         std::to_string(rejected_articulation) + ", low confidence " +
+         std::to_string(rejected_confidence);
 }
 
 std::string TrackSummary::perMarker() const {
@@ -188,6 +225,47 @@ Tracker::Tracker(Calibration calibration, TrackerOptions options)
   }
   summary_.markers.resize(m);
   for (std::size_t i = 0; i < m; ++i) summary_.markers[i].id = calibration_.layout.markers[i].id;
+
+  // The face's axes in the image, and the teeth's largest gap: never as close as the layout's
+  // own markers lie beside each other.
+  const Similarity2d& f = calibration_.image_from_face;
+  {
+    const Point2d a = f.applyVector({1.0, 0.0});
+    const double len = std::hypot(a.x, a.y);
+    if (len > 0.0) across_ = {a.x / len, a.y / len};
+  }
+  teeth_gap_px_ = options_.teeth_row_face * face_px_;
+  for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t k = i + 1; k < m; ++k) {
+      const Point2d d = envelope_[k].neutral - envelope_[i].neutral;
+      const double dx = std::abs(d.x * across_.x + d.y * across_.y);
+      const double dy = std::abs(-d.x * across_.y + d.y * across_.x);
+      if (dy <= 0.4 * dx) teeth_gap_px_ = std::min(teeth_gap_px_, 0.6 * dx);
+    }
+  }
+  // Jaw riders: moved down the face by more than 0.1 face units from neutral to max.
+  const Point2d down{-across_.y, across_.x};
+  std::vector<std::size_t> riders;
+  for (std::size_t i = 0; i < m; ++i) {
+    const Point2d d = envelope_[i].max - envelope_[i].neutral;
+    if (d.x * down.x + d.y * down.y > 0.1 * face_px_) riders.push_back(i);
+  }
+  anchor_offsets_.assign(m, {});
+  if (riders.size() >= 2 && options_.articulation_face > 0.0 && !controls_.empty()) {
+    const Point2d c = envelope_[controls_.front()].neutral;
+    std::size_t anchor = riders.front();
+    for (std::size_t i : riders) {
+      if (distSq(envelope_[i].neutral, c) > distSq(envelope_[anchor].neutral, c)) anchor = i;
+    }
+    anchor_ = static_cast<std::int64_t>(anchor);
+    const Envelope& a = envelope_[anchor];
+    for (std::size_t i : riders) {
+      if (i == anchor) continue;
+      followers_.push_back(i);
+      const Envelope& e = envelope_[i];
+      anchor_offsets_[i] = {e.neutral - a.neutral, e.min - a.min, e.max - a.max};
+    }
+  }
   initialise();
 }
 
@@ -200,8 +278,8 @@ void Tracker::initialise() {
     state_[i].face_relative = envelope_[i].neutral;
     state_[i].area_px2 = envelope_[i].area_neutral;
     state_[i].frames_lost = 1000;  // unknown: search the whole calibration envelope
-    current_[i] = {envelope_[i].neutral.x, envelope_[i].neutral.y, envelope_[i].area_neutral, false,
-                   -1};
+    current_[i] = {
+        envelope_[i].neutral.x, envelope_[i].neutral.y, envelope_[i].area_neutral, false, -1, 0.0};
   }
   face_motion_ = Similarity2d{};
   started_ = false;
@@ -245,7 +323,8 @@ void Tracker::updateFaceMotion() {
   }
 }
 
-void Tracker::commit(const FrameCandidates& frame, const std::vector<std::int32_t>& choice) {
+void Tracker::commit(const FrameCandidates& frame, const std::vector<std::int32_t>& choice,
+                     const std::vector<double>& confidence) {
   const std::size_t m = state_.size();
   std::vector<char> used(frame.candidates.size(), 0);
   for (std::size_t i = 0; i < m; ++i) {
@@ -266,13 +345,14 @@ void Tracker::commit(const FrameCandidates& frame, const std::vector<std::int32_
       s.found = true;
       s.frames_lost = 0;
       ++counts.found;
-      current_[i] = {p.x, p.y, c.area_px2, true, choice[i]};
+      current_[i] = {p.x,  p.y,       c.area_px2,
+                     true, choice[i], confidence.empty() ? 1.0 : confidence[i]};
     } else {
       s.found = false;
       s.velocity = {};
       ++s.frames_lost;
       ++counts.lost;
-      current_[i] = {s.position.x, s.position.y, s.area_px2, false, -1};
+      current_[i] = {s.position.x, s.position.y, s.area_px2, false, -1, 0.0};
     }
   }
   for (char u : used) summary_.unassigned_candidates += u ? 0 : 1;
@@ -280,6 +360,16 @@ void Tracker::commit(const FrameCandidates& frame, const std::vector<std::int32_
   const Similarity2d back = face_motion_.inverse();
   for (auto& s : state_) {
     if (s.found) s.face_relative = back.apply(s.position);
+  }
+  if (anchor_ >= 0) {
+    const MarkerState& a = state_[static_cast<std::size_t>(anchor_)];
+    for (std::size_t i : followers_) {
+      MarkerState& s = state_[i];
+      if (s.found && a.found) {
+        s.anchor_offset = s.position - a.position;
+        s.offset_known = true;
+      }
+    }
   }
 }
 
@@ -316,6 +406,8 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
   const double sa2 = options_.area_sigma_log * options_.area_sigma_log;
   const double margin2 = std::pow(options_.envelope_margin_face * face_px_, 2);
   std::vector<double> env_cost(m * std::max<std::size_t>(n, 1), 0.0);
+  const std::vector<char> tooth = toothLike(frame.candidates, across_, teeth_gap_px_);
+  for (char t : tooth) summary_.rejected_teeth += t ? 1 : 0;
 
   for (std::size_t i = 0; i < m; ++i) {
     const MarkerState& s = state_[i];
@@ -336,7 +428,7 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
       const Candidate& cand = frame.candidates[j];
       const Point2d p{cand.x, cand.y};
       const double d2 = distSq(p, pred);
-      if (d2 > radius2) continue;
+      if (d2 > radius2 || tooth[j]) continue;
       double t_min = 0.0, t_max = 0.0;
       const double env_min = distSqToSegment(p, b, a, &t_min);
       const double env_max = distSqToSegment(p, b, c, &t_max);
@@ -424,7 +516,80 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
       }
     }
   }
-  commit(frame, choice);
+  // Articulation: a jaw follower stays where the anchor (chin) and its offset put it.
+  std::vector<double> confidence(m, 1.0);
+  if (anchor_ >= 0 && n > 0) {
+    const auto anchor = static_cast<std::size_t>(anchor_);
+    const double r = options_.articulation_face * face_px_;
+    const double bound = 0.05 * face_px_;
+    for (std::size_t f : followers_) {
+      if (choice[anchor] < 0) {
+        if (choice[f] >= 0) confidence[f] *= 0.8;  // nothing to check it against
+        continue;
+      }
+      const Candidate& ac = frame.candidates[static_cast<std::size_t>(choice[anchor])];
+      const Point2d anchor_p{ac.x, ac.y};
+      // The offset expected: the last one seen, else the neutral one turned with the face.
+      const auto& cal = anchor_offsets_[f];
+      const Point2d offset =
+          state_[f].offset_known ? state_[f].anchor_offset : T.applyVector(cal[0]);
+      const Point2d expected = anchor_p + offset;
+      std::int32_t best = -1;
+      double best_d2 = r * r;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (cost_[f * cols + j] >= kInfeasible) continue;
+        bool taken = false;
+        for (std::size_t k = 0; k < m; ++k) {
+          taken = taken || (k != f && choice[k] == static_cast<std::int32_t>(j));
+        }
+        if (taken) continue;
+        const Point2d p{frame.candidates[j].x, frame.candidates[j].y};
+        const double d2 = distSq(p, expected);
+        // The offset must stay within the calibration's offsets (turned with the face).
+        const Point2d o = p - anchor_p;
+        const double env =
+            std::min(distSqToSegment(o, T.applyVector(cal[0]), T.applyVector(cal[1])),
+                     distSqToSegment(o, T.applyVector(cal[0]), T.applyVector(cal[2])));
+        if (env > bound * bound) continue;
+        if (d2 < best_d2) {
+          best_d2 = d2;
+          best = static_cast<std::int32_t>(j);
+        }
+      }
+      if (best != choice[f]) {
+        ++summary_.rejected_articulation;
+        choice[f] = best;
+      }
+      if (best >= 0) confidence[f] *= 1.0 - 0.5 * best_d2 / (r * r);
+    }
+  }
+
+  // Confidence: the cost against lost_cost, and the margin to the next candidate this marker
+  // could have taken.
+  for (std::size_t i = 0; i < m; ++i) {
+    if (choice[i] < 0) {
+      confidence[i] = 0.0;
+      continue;
+    }
+    const double chosen = cost_[i * cols + static_cast<std::size_t>(choice[i])];
+    double second = options_.lost_cost;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (static_cast<std::int32_t>(j) == choice[i]) continue;
+      bool taken = false;
+      for (std::size_t k = 0; k < m; ++k)
+        taken = taken || choice[k] == static_cast<std::int32_t>(j);
+      if (!taken) second = std::min(second, cost_[i * cols + j]);
+    }
+    const double fit = std::clamp(1.0 - chosen / options_.lost_cost, 0.0, 1.0);
+    const double margin = std::clamp((second - chosen) / 4.0, 0.0, 1.0);
+    confidence[i] *= fit * (0.5 + 0.5 * margin);
+    if (confidence[i] < options_.min_confidence) {
+      ++summary_.rejected_confidence;
+      choice[i] = -1;
+      confidence[i] = 0.0;
+    }
+  }
+  commit(frame, choice, confidence);
 }
 
 void Tracker::updateThesis(const FrameCandidates& frame) {
@@ -507,7 +672,7 @@ void Tracker::updateThesis(const FrameCandidates& frame) {
       }
     }
   }
-  commit(frame, choice);
+  commit(frame, choice, {});
 }
 
 Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
@@ -536,6 +701,7 @@ Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidat
       out.set(i * 3, obs[i].x, state);
       out.set(i * 3 + 1, obs[i].y, state);
       out.set(i * 3 + 2, obs[i].area_px2, state);
+      out.confidence.push_back(static_cast<float>(obs[i].confidence));
     }
     clip.append(std::move(out));
   }

@@ -1,5 +1,8 @@
 #include "ilme/model/clip_csv.hpp"
 
+#include <algorithm>
+#include <array>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -51,15 +54,25 @@ ChannelLayout tracksLayout(const std::vector<std::string>& markers) {
 
 void writeTracksCsv(const Clip& tracks, const fs::path& path) {
   const std::vector<std::string> markers = trackMarkers(tracks.channels());
+  // The `confidence` column (last, so readers that find columns by name, or take the first
+  // seven, read the file as before) when the clip carries one.
+  bool with_confidence = false;
+  for (const Frame& frame : tracks.frames())
+    with_confidence = with_confidence || !frame.confidence.empty();
   writeFileAtomically(path, [&](std::ostream& out) {
-    out << "frame,time_ms,marker,x,y,area,state\n";
+    out << "frame,time_ms,marker,x,y,area,state" << (with_confidence ? ",confidence\n" : "\n");
     for (std::size_t f = 0; f < tracks.size(); ++f) {
       const Frame& frame = tracks[f];
       for (std::size_t m = 0; m < markers.size(); ++m) {
         const std::size_t c = m * 3;
         out << f << ',' << frame.time_ms << ',' << markers[m] << ','
             << formatNumber(frame.values[c]) << ',' << formatNumber(frame.values[c + 1]) << ','
-            << formatNumber(frame.values[c + 2]) << ',' << toString(frame.states[c]) << '\n';
+            << formatNumber(frame.values[c + 2]) << ',' << toString(frame.states[c]);
+        if (with_confidence) {
+          out << ',';
+          if (m < frame.confidence.size()) out << formatNumber(frame.confidence[m]);
+        }
+        out << '\n';
       }
     }
   });
@@ -67,24 +80,52 @@ void writeTracksCsv(const Clip& tracks, const fs::path& path) {
 
 Clip readTracksCsv(const fs::path& path) {
   CsvReader csv(path);
-  csv.requireHeader(kTracksHeader);
+  // Columns by name: the seven of the format, in any order, and optionally `confidence`; other
+  // columns (a later version's) are ignored.
+  std::array<std::size_t, 7> col{};
+  std::optional<std::size_t> confidence_col;
+  {
+    const auto& header = csv.header();
+    for (std::size_t k = 0; k < kTracksHeader.size(); ++k) {
+      const auto it = std::find(header.begin(), header.end(), kTracksHeader[k]);
+      if (it == header.end()) csv.requireHeader(kTracksHeader);  // refuses, naming the header
+      col[k] = static_cast<std::size_t>(it - header.begin());
+    }
+    const auto it = std::find(header.begin(), header.end(), "confidence");
+    if (it != header.end()) confidence_col = static_cast<std::size_t>(it - header.begin());
+  }
 
   struct Row {
     std::int64_t frame, time_ms;
     std::string marker;
     double x, y, area;
     ValueState state;
+    float confidence;
+    bool has_confidence;
   };
   std::vector<Row> rows;
   std::vector<std::string> markers;
   std::unordered_map<std::string, std::size_t> marker_index;
   while (csv.next()) {
-    Row row{csv.integer(0), csv.integer(1), std::string(csv.field(2)), csv.number(3),
-            csv.number(4),  csv.number(5),  ValueState::observed};
-    const auto state = valueStateFromString(csv.field(6));
+    Row row{csv.integer(col[0]),
+            csv.integer(col[1]),
+            std::string(csv.field(col[2])),
+            csv.number(col[3]),
+            csv.number(col[4]),
+            csv.number(col[5]),
+            ValueState::observed,
+            0.0f,
+            false};
+    const auto state = valueStateFromString(csv.field(col[6]));
     if (!state || *state == ValueState::missing) {
-      csv.fail("state '" + std::string(csv.field(6)) +
+      csv.fail("state '" + std::string(csv.field(col[6])) +
                "' is not one of found, interpolated, lost, hidden");
+    }
+    if (confidence_col && !csv.isEmpty(*confidence_col)) {
+      const double c = csv.number(*confidence_col);
+      if (c < 0.0 || c > 1.0) csv.fail("confidence " + std::to_string(c) + " is not in 0..1");
+      row.confidence = static_cast<float>(c);
+      row.has_confidence = true;
     }
     row.state = *state;
     if (row.marker.empty()) csv.fail("the marker name is empty");
@@ -97,8 +138,7 @@ Clip readTracksCsv(const fs::path& path) {
   const std::size_t per_frame = markers.size();
   if (rows.size() % per_frame != 0) {
     throw InputError(path.string() + ": " + std::to_string(rows.size()) + " rows for " +
-                     std::to_string(per_frame) +
-                     " markers; every frame needs one row per marker");
+                     std::to_string(per_frame) + " markers; every frame needs one row per marker");
   }
   clip.reserve(rows.size() / per_frame);
   for (std::size_t start = 0; start < rows.size(); start += per_frame) {
@@ -112,6 +152,8 @@ Clip readTracksCsv(const fs::path& path) {
     }
     Frame frame(first.time_ms, per_frame * 3);
     std::vector<bool> seen(per_frame, false);
+    bool any_confidence = false;
+    std::vector<float> confidence(per_frame, 0.0f);
     for (std::size_t k = 0; k < per_frame; ++k) {
       const Row& row = rows[start + k];
       if (row.frame != first.frame || row.time_ms != first.time_ms) {
@@ -127,11 +169,18 @@ Clip readTracksCsv(const fs::path& path) {
       frame.set(m * 3, row.x, row.state);
       frame.set(m * 3 + 1, row.y, row.state);
       frame.set(m * 3 + 2, row.area, row.state);
+      if (row.has_confidence) {
+        confidence[m] = row.confidence;
+        any_confidence = true;
+      }
     }
+    if (any_confidence) frame.confidence = std::move(confidence);
     if (!clip.empty() && frame.time_ms <= clip.endMs()) {
       throw InputError(path.string() + ": frame " + std::to_string(first.frame) + " at " +
-                       std::to_string(frame.time_ms) + " ms does not come after the previous "
-                       "frame's " + std::to_string(clip.endMs()) + " ms");
+                       std::to_string(frame.time_ms) +
+                       " ms does not come after the previous "
+                       "frame's " +
+                       std::to_string(clip.endMs()) + " ms");
     }
     clip.append(std::move(frame));
   }

@@ -29,10 +29,23 @@
 //       candidate that a tracked marker's prediction explains (within two move sigmas).
 //    A final swap check re-identifies the result: two found markers whose candidates fit each
 //    other's calibration envelopes far better are swapped (counted as swaps resolved).
+//    Then what tells tape from teeth (issue 11):
+//    5. the teeth's signature: a candidate with a neighbour of similar area beside it along the
+//       face's across axis (closer than `teeth_row_face`, and never closer than 0.6 x the
+//       layout's own smallest such spacing) is a tooth in a row and takes no marker's identity;
+//    6. articulation: the markers that ride on the jaw (calibration moves them down the face by
+//       more than 0.1 face units from neutral to max, e.g. lower lip and chin) keep their offset
+//       from the jaw's anchor (the rider farthest from the control marker, the chin): a follower
+//       is taken only within `articulation_sigma_face` of anchor + its last offset, and that
+//       offset stays within the calibration's offsets; anything else leaves it lost;
+//    7. confidence (0..1) per marker and frame, from the candidate's cost against lost_cost, the
+//       margin to the next best candidate, and the articulation residual; a found marker under
+//       `min_confidence` is reported lost rather than found on a doubtful region.
 // A lost marker keeps its previous position and is flagged `lost`; gap filling (gap_fill.hpp) is
 // a separate step.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -85,6 +98,14 @@ struct TrackerOptions {
   // Re-identification: swap two found markers when that lowers their calibration distance by
   // more than this much, face units squared. Default 0.01.
   double swap_gain_face_sq = 0.01;
+  // Teeth signature: largest gap between two blobs of a row, face units; default 0.075; 0 = off.
+  double teeth_row_face = 0.075;
+  // Articulation: a jaw follower's largest distance from anchor + offset, face units; default
+  // 0.022 (8 px at 720p with a 360 px face: teeth sit 10..25 px above the lower-lip tape);
+  // 0 = off.
+  double articulation_face = 0.022;
+  // A found marker whose confidence is under this is reported lost; default 0.25; 0 = off.
+  double min_confidence = 0.25;
 
   Status validate() const;
   // The tuning settings above by their field name ("max_area_ratio", ...), for `ilme track
@@ -117,6 +138,9 @@ struct TrackSummary {
   std::int64_t rejected_brightness = 0;
   std::int64_t rejected_shape = 0;
   std::int64_t rejected_envelope = 0;
+  std::int64_t rejected_teeth = 0;         // candidates in a row of teeth (signature)
+  std::int64_t rejected_articulation = 0;  // jaw followers away from anchor + offset
+  std::int64_t rejected_confidence = 0;    // found markers reported lost for low confidence
   std::int64_t unassigned_candidates = 0;  // candidates that no marker took (teeth, glints, ...)
 
   std::int64_t found() const;
@@ -136,7 +160,13 @@ struct MarkerObservation {
   double area_px2 = 0.0;
   bool found = false;
   std::int32_t candidate = -1;  // index into the frame's candidates when found
+  double confidence = 0.0;      // 0..1; 0 when lost
 };
+
+// Which candidates look like teeth: rows of similar blobs across the face. `across` is the
+// face's across axis in the image (unit vector), `max_gap_px` the largest gap within a row.
+std::vector<char> toothLike(const std::vector<Candidate>& candidates, Point2d across,
+                            double max_gap_px);
 
 class Tracker {
  public:
@@ -159,12 +189,15 @@ class Tracker {
     double area_px2 = 0.0;
     bool found = false;
     std::int64_t frames_lost = 0;
+    Point2d anchor_offset;  // jaw followers: position - anchor's position (image px)
+    bool offset_known = false;
   };
   void initialise();
   void updateOptimal(const FrameCandidates& frame);
   void updateThesis(const FrameCandidates& frame);
   void updateFaceMotion();
-  void commit(const FrameCandidates& frame, const std::vector<std::int32_t>& choice);
+  void commit(const FrameCandidates& frame, const std::vector<std::int32_t>& choice,
+              const std::vector<double>& confidence);
 
   Calibration calibration_;
   TrackerOptions options_;
@@ -185,10 +218,18 @@ class Tracker {
   };
   std::vector<Envelope> envelope_;
   std::vector<double> cost_;
+  // Teeth and articulation (see the header comment).
+  Point2d across_{1.0, 0.0};  // the face's across axis in the image at calibration
+  double teeth_gap_px_ = 0.0;
+  std::int64_t anchor_ = -1;  // the jaw's anchor marker, -1 = none
+  std::vector<std::size_t> followers_;
+  // Per marker: calibrated offsets from the anchor (neutral, min, max), image px.
+  std::vector<std::array<Point2d, 3>> anchor_offsets_;
 };
 
 // Tracks every frame and returns the tracks clip (channels M.x, M.y, M.area per layout marker;
-// found = ValueState::observed, lost = ValueState::lost holding the previous position). Reports
+// found = ValueState::observed, lost = ValueState::lost holding the previous position; each
+// frame's `confidence` holds one value per marker). Reports
 // progress as "track" and honours cancel.
 Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
                  const TrackerOptions& options, const Progress& progress,

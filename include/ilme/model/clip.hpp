@@ -72,6 +72,10 @@ struct Frame {
   std::int64_t time_ms = 0;
   std::vector<double> values;
   std::vector<ValueState> states;  // same size as values
+  // Optional: how sure the measurement is, 0..1, one value per channel group (a tracks clip: one
+  // per marker, in marker order); empty when unknown. Written as the tracks CSV's `confidence`.
+  // The tracker reports 0 for lost markers; gap filling leaves the values as they were.
+  std::vector<float> confidence;
 
   Frame() = default;
   // A frame of `channel_count` values, all 0 and `missing`.
