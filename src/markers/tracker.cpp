@@ -219,6 +219,18 @@ Tracker::Tracker(Calibration calibration, TrackerOptions options)
     e.luma = luma;
     e.peak = peak;
     e.elongation = elongation;
+    // The tape alone: at neutral and min the mouth is closed; at a wide-open max the lower lip's
+    // tape may have merged with the teeth beside it (larger, dimmer).
+    e.clean_area = std::max(n.area_px2, lo.area_px2);
+    e.clean_luma = 0.0;
+    for (const auto* c : {&n, &lo}) {
+      if (c->mean_luma > 0.0) {
+        e.clean_luma = e.clean_luma > 0.0 ? std::min(e.clean_luma, c->mean_luma) : c->mean_luma;
+      }
+    }
+    if (hi.mean_luma > 0.0 && e.clean_luma > 0.0 && hi.mean_luma < 0.88 * e.clean_luma) {
+      e.luma = e.clean_luma;  // max merged: judge brightness by the tape alone
+    }
   }
   for (const auto& id : calibration_.layout.control_markers) {
     controls_.push_back(calibration_.layout.indexOf(id));
@@ -259,8 +271,18 @@ Tracker::Tracker(Calibration calibration, TrackerOptions options)
     }
     anchor_ = static_cast<std::int64_t>(anchor);
     const Envelope& a = envelope_[anchor];
+    const Envelope& a0 = envelope_[anchor];
+    const double anchor_drop = (a0.max - a0.neutral).x * down.x + (a0.max - a0.neutral).y * down.y;
     for (std::size_t i : riders) {
       if (i == anchor) continue;
+      // A follower drops nearly as far as the anchor and sits on the jaw's middle (mouth corners
+      // move with the jaw only in part, and with the smile).
+      const Point2d d = envelope_[i].max - envelope_[i].neutral;
+      const Point2d side = envelope_[i].neutral - a0.neutral;
+      if (d.x * down.x + d.y * down.y < 0.7 * anchor_drop ||
+          std::abs(side.x * across_.x + side.y * across_.y) > 0.15 * face_px_) {
+        continue;
+      }
       followers_.push_back(i);
       const Envelope& e = envelope_[i];
       anchor_offsets_[i] = {e.neutral - a.neutral, e.min - a.min, e.max - a.max};
@@ -580,7 +602,15 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
         taken = taken || choice[k] == static_cast<std::int32_t>(j);
       if (!taken) second = std::min(second, cost_[i * cols + j]);
     }
-    const double fit = std::clamp(1.0 - chosen / options_.lost_cost, 0.0, 1.0);
+    double fit = std::clamp(1.0 - chosen / options_.lost_cost, 0.0, 1.0);
+    // A region far larger and dimmer than the tape ever was: the tape merged with something
+    // (a tooth beside the lip); its centre is pulled toward it.
+    const Candidate& cand = frame.candidates[static_cast<std::size_t>(choice[i])];
+    const Envelope& e = envelope_[i];
+    if (cand.area_px2 > 1.8 * e.clean_area && e.clean_luma > 0.0 && cand.mean_luma > 0.0 &&
+        cand.mean_luma < 0.88 * e.clean_luma) {
+      fit *= 0.2;
+    }
     const double margin = std::clamp((second - chosen) / 4.0, 0.0, 1.0);
     confidence[i] *= fit * (0.5 + 0.5 * margin);
     if (confidence[i] < options_.min_confidence) {

@@ -315,7 +315,11 @@ struct FaceRenderer::Impl {
       const double radius = limit * std::sqrt(r.uniform());
       double du = radius * std::cos(angle), dv = radius * std::sin(angle);
       if (mi == lower_lip) dv = std::clamp(dv, -0.02, 0.04);
-      if (spec.neutral_y < -0.15) dv = std::clamp(dv, -0.1, 0.08);  // brows stay above the eyes
+      if (spec.neutral_y < -0.15) {
+        // Brows stay above the eyes, and each brow's pieces in their order (inner, outer).
+        dv = std::clamp(dv, -0.1, 0.08);
+        du = std::clamp(du, -0.09, 0.09);
+      }
       if (mi == control && hard) dv += 0.2;
       mu[mi] += du;
       mv[mi] += dv;

@@ -215,6 +215,7 @@ class Tracker {
     double area_min = 0, area_max = 0, area_neutral = 0;
     double luma = 0, peak = 0, elongation = 1;
     double area_at_min = 0, area_at_max = 0;
+    double clean_area = 0, clean_luma = 0;  // the tape alone (neutral, min)
   };
   std::vector<Envelope> envelope_;
   std::vector<double> cost_;
