@@ -17,7 +17,9 @@ std::map<std::string, double> detectorParameters(const DetectorOptions& o) {
   p["min_area_px2"] = o.min_area_px2;
   p["max_area_px2"] = o.max_area_px2;
   p["scale_area_with_resolution"] = o.scale_area_with_resolution ? 1.0 : 0.0;
-  p["centre_method"] = o.centre == CentreMethod::kThesis ? 1.0 : 0.0;
+  p["centre_method"] = o.centre == CentreMethod::kThesis          ? 1.0
+                       : o.centre == CentreMethod::kSaturatedCore ? 2.0
+                                                                  : 0.0;
   if (o.roi) {
     p["roi_x"] = o.roi->x;
     p["roi_y"] = o.roi->y;
@@ -41,8 +43,9 @@ DetectorOptions detectorOptionsFrom(const std::map<std::string, double>& p) {
   o.min_area_px2 = get("min_area_px2", o.min_area_px2);
   o.max_area_px2 = get("max_area_px2", o.max_area_px2);
   o.scale_area_with_resolution = get("scale_area_with_resolution", 1.0) != 0.0;
-  o.centre =
-      get("centre_method", 0.0) == 1.0 ? CentreMethod::kThesis : CentreMethod::kIntensityWeighted;
+  o.centre = get("centre_method", 0.0) == 1.0   ? CentreMethod::kThesis
+             : get("centre_method", 0.0) == 2.0 ? CentreMethod::kSaturatedCore
+                                                : CentreMethod::kIntensityWeighted;
   if (p.count("roi_x") && p.count("roi_y") && p.count("roi_width") && p.count("roi_height")) {
     o.roi =
         RegionOfInterest{static_cast<int>(p.at("roi_x")), static_cast<int>(p.at("roi_y")),

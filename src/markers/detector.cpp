@@ -8,6 +8,38 @@
 namespace ilme::markers {
 
 namespace {
+constexpr int kSaturated = 250;  // peak luma from which a region counts as saturated tape
+constexpr int kCoreDepth = 16;   // its core: the pixels within this many levels of the peak
+
+// The centre of a saturated region's core (the mask_ pixels within kCoreDepth of the peak),
+// weight luma - (peak - kCoreDepth), in box-relative + box.tl() pixel indices. False when the
+// core is too small to trust (a few noisy pixels touching 250 on unsaturated tape): under 10
+// pixels or under 10 % of the region.
+bool coreCentreOf(const cv::Mat& src, const cv::Mat& mask, const cv::Rect& box, int peak,
+                  std::int64_t count, Candidate& c) {
+  const int floor_luma = peak - kCoreDepth;
+  double core_w = 0.0, core_wx = 0.0, core_wy = 0.0;
+  std::int64_t core = 0;
+  for (int y = 0; y < box.height; ++y) {
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    const std::uint8_t* l = src.ptr<std::uint8_t>(box.y + y) + box.x;
+    for (int x = 0; x < box.width; ++x) {
+      if (m[x] == 0 || l[x] <= floor_luma) continue;
+      const double w = l[x] - floor_luma;
+      ++core;
+      core_w += w;
+      core_wx += w * (box.x + x);
+      core_wy += w * (box.y + y);
+    }
+  }
+  if (core < 10 || 10 * core < count || core_w <= 0.0) return false;
+  c.x = core_wx / core_w;
+  c.y = core_wy / core_w;
+  return true;
+}
+}  // namespace
+
+namespace {
 std::string number(double value) {
   std::string text = std::to_string(value);
   while (!text.empty() && text.back() == '0') text.pop_back();
@@ -224,6 +256,10 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
     if (options_.centre == CentreMethod::kThesis) {
       c.x = max_x;
       c.y = box.y + (box.height - 1) / 2.0;
+    } else if (options_.centre == CentreMethod::kSaturatedCore && peak >= kSaturated &&
+               coreCentreOf(src, mask_, box, peak, count, c)) {
+      // Tape saturates, teeth and skin glints do not: a region that does is centred on its
+      // near-saturated core, so a tooth merged with the lower lip's tape does not pull it.
     } else if (sum_w > 0.0) {
       c.x = sum_wx / sum_w;
       c.y = sum_wy / sum_w;

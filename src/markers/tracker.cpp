@@ -73,7 +73,8 @@ std::vector<std::pair<const char*, double TrackerOptions::*>> tunables() {
           {"swap_gain_face_sq", &TrackerOptions::swap_gain_face_sq},
           {"teeth_row_face", &TrackerOptions::teeth_row_face},
           {"articulation_face", &TrackerOptions::articulation_face},
-          {"min_confidence", &TrackerOptions::min_confidence}};
+          {"min_confidence", &TrackerOptions::min_confidence},
+          {"merged_doubt", &TrackerOptions::merged_doubt}};
 }
 
 }  // namespace
@@ -138,6 +139,9 @@ Status TrackerOptions::validate() const {
   }
   if (!(articulation_face >= 0.0 && articulation_face <= 0.5)) {
     return Status::invalid("articulation_face must be in [0, 0.5] (default 0.022; 0 = off)");
+  }
+  if (!(merged_doubt >= 0.0 && merged_doubt <= 1.0)) {
+    return Status::invalid("merged_doubt must be in [0, 1] (default 0.6; 1 = off)");
   }
   if (!(min_confidence >= 0.0 && min_confidence < 1.0)) {
     return Status::invalid("min_confidence must be in [0, 1) (default 0.25; 0 = off)");
@@ -609,6 +613,12 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
     const Envelope& e = envelope_[i];
     if (cand.area_px2 > 1.8 * e.clean_area && e.clean_luma > 0.0 && cand.mean_luma > 0.0 &&
         cand.mean_luma < 0.88 * e.clean_luma) {
+      fit *= options_.merged_doubt;
+    }
+    // A region cut by the image's edge: its centre is pulled inward.
+    const double reach = 0.5 * std::max(cand.box_width, cand.box_height) + 1.0;
+    if (cand.x < reach || cand.y < reach || cand.x > calibration_.video_width - reach ||
+        cand.y > calibration_.video_height - reach) {
       fit *= 0.2;
     }
     const double margin = std::clamp((second - chosen) / 4.0, 0.0, 1.0);

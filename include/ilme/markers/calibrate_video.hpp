@@ -26,7 +26,8 @@ namespace ilme::markers {
 
 // The detector's threshold parameters as the calibration file stores them, and back. Names:
 // threshold_mode (0 adaptive, 1 global), block_size_px, offset, global_threshold, min_area_px2,
-// max_area_px2, scale_area_with_resolution (0/1), centre_method (0 intensity-weighted, 1 thesis),
+// max_area_px2, scale_area_with_resolution (0/1), centre_method (0 intensity-weighted, 1 thesis,
+// 2 saturated core; a file without it: 0),
 // and roi_x, roi_y, roi_width, roi_height when a region of interest is set. Unknown names are
 // ignored; missing ones keep the detector's defaults.
 std::map<std::string, double> detectorParameters(const DetectorOptions& options);

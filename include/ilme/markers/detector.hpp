@@ -18,7 +18,8 @@
 // top-left corner, with pixel centres at integer + 0.5 (docs/formats.md): the top-left pixel's
 // centre is (0.5, 0.5), so subtract 0.5 to index pixels (OpenCV's convention). The default centre
 // is intensity weighted: sum(w * p) / sum(w) over the region's pixels p with
-// w = luma(p) - threshold(p), so the faint rim counts little and the result is sub-pixel. The
+// w = luma(p) - threshold(p), so the faint rim counts little and the result is sub-pixel; a
+// region that saturates (tape) is centred on its saturated core (CentreMethod). The
 // thesis's position (the centre of the region's rightmost pixel column, and the middle of its
 // rows) is an option.
 //
@@ -45,6 +46,10 @@ enum class ThresholdMode {
 enum class CentreMethod {
   kIntensityWeighted,  // sub-pixel, weight luma - threshold (default)
   kThesis,             // the thesis's: largest x of the region, middle of its rows
+  kSaturatedCore,      // default: intensity weighted, but a region whose peak saturates (>= 250,
+                       // retro-reflective tape) is centred on its pixels within 16 levels of the
+                       // peak, weight luma - (peak - 16): teeth (luma 150..245) merged with the
+                       // tape beside them do not pull its centre
 };
 
 // A rectangle of the image, pixels, origin top-left. Parts outside the image are ignored.
@@ -67,7 +72,7 @@ struct DetectorOptions {
   double max_area_px2 = 0.0;   // largest region kept, pixels² at 720p, scaled the same way;
                                // 0 = no limit; set it to reject lamps and windows
   bool scale_area_with_resolution = true;  // false: the areas are absolute pixels²
-  CentreMethod centre = CentreMethod::kIntensityWeighted;
+  CentreMethod centre = CentreMethod::kSaturatedCore;
   std::optional<RegionOfInterest> roi;  // only look inside this (lights behind the actor)
 
   Status validate() const;

@@ -106,6 +106,11 @@ struct TrackerOptions {
   double articulation_face = 0.022;
   // A found marker whose confidence is under this is reported lost; default 0.25; 0 = off.
   double min_confidence = 0.25;
+  // A candidate over 1.8x the tape's area alone (neutral, min) and under 0.88x its brightness is
+  // tape merged with something dimmer (a tooth): its fit is multiplied by this; default 0.6
+  // (the detector centres saturated tape on its core, so the centre holds; the confidence
+  // says less sure); 1 = off. A region cut by the image's edge: fit x 0.2 (lost).
+  double merged_doubt = 0.6;
 
   Status validate() const;
   // The tuning settings above by their field name ("max_area_ratio", ...), for `ilme track
