@@ -273,6 +273,7 @@ RetrackSummary applyCorrections(Clip& tracks, const Calibration& calibration,
     o.x = c.hidden ? at.values[channels[m].x] : c.x;
     o.y = c.hidden ? at.values[channels[m].y] : c.y;
     o.area_px2 = at.values[channels[m].area];
+    o.confidence = c.hidden ? 0.0 : 1.0;  // the animator's word
     return o;
   };
   auto write = [&](std::int64_t f, std::size_t m, const MarkerObservation& o) {
@@ -284,6 +285,9 @@ RetrackSummary applyCorrections(Clip& tracks, const Calibration& calibration,
     frame.set(ch.x, o.x, state);
     frame.set(ch.y, o.y, state);
     frame.set(ch.area, o.found ? o.area_px2 : frame.values[ch.area], state);
+    if (m < frame.confidence.size()) {
+      frame.confidence[m] = o.found ? static_cast<float>(o.confidence) : 0.0f;
+    }
     if (changed) ++summary.frames_changed;
   };
   auto observationsAt = [&](std::int64_t f) {

@@ -342,6 +342,18 @@ void Tracker::restartFrom(const std::vector<MarkerObservation>& observations) {
   for (auto& s : state_) {
     if (s.found) s.face_relative = back.apply(s.position);
   }
+  // The jaw followers' offsets from their anchor, as given (unknown where either is not found).
+  for (std::size_t i : followers_) state_[i].offset_known = false;
+  if (anchor_ >= 0) {
+    const MarkerState& a = state_[static_cast<std::size_t>(anchor_)];
+    for (std::size_t i : followers_) {
+      MarkerState& s = state_[i];
+      if (s.found && a.found) {
+        s.anchor_offset = s.position - a.position;
+        s.offset_known = true;
+      }
+    }
+  }
 }
 
 void Tracker::place(std::size_t marker, const MarkerObservation& observation) {
