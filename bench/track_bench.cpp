@@ -36,6 +36,7 @@
 #include "ilme/markers/tracker.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/synth/capture.hpp"
+#include "track_bench_corrections.hpp"
 
 namespace fs = std::filesystem;
 using namespace ilme;
@@ -152,6 +153,7 @@ int main(int argc, char** argv) {
   double duration_s = 100.0;
   bool fresh = false;
   bool stress = false;
+  bool corrections = false;  // --corrections: one correction per wrong run, then re-tracked
   synth::Hazards hazards = synth::Hazards::none;
   std::string hazards_word = "none";
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -164,6 +166,8 @@ int main(int argc, char** argv) {
       fresh = true;
     else if (!std::strcmp(argv[i], "--stress"))
       stress = true;
+    else if (!std::strcmp(argv[i], "--corrections"))
+      corrections = true;
     else if (!std::strcmp(argv[i], "--hazards") && i + 1 < argc &&
              synth::hazardsFromString(argv[i + 1])) {
       hazards_word = argv[++i];
@@ -171,7 +175,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] "
-                   "[--hazards none|normal|hard]\n");
+                   "[--hazards none|normal|hard] [--corrections]\n");
       return 2;
     }
   }
@@ -182,6 +186,8 @@ int main(int argc, char** argv) {
     double track_seconds = 0.0, read_track_seconds = 0.0;
     std::int64_t tracked_frames = 0;
     TrackSummary last_summary;
+    bench::CorrectionRun corrected_total;
+    double retrack_10s_seconds = -1.0, retrack_10s_cached_seconds = -1.0;
     int calibration_failures = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       char name[64];
@@ -248,6 +254,31 @@ int main(int argc, char** argv) {
         std::printf("seed %d: WARNING %zu tracked frames, %zu truth frames\n", seed, tracks.size(),
                     truth.size());
       }
+      if (corrections) {
+        const bench::CorrectionRun run =
+            bench::correctWrongRuns(tracks, truth, calibration, frames);
+        std::printf(
+            "seed %d: %lld corrections (one per wrong run): wrong %lld -> %lld of %lld -> "
+            "%lld found, %lld of them exact, re-tracked in %.3f s\n",
+            seed, static_cast<long long>(run.corrections), static_cast<long long>(run.wrong_before),
+            static_cast<long long>(run.wrong_after), static_cast<long long>(run.found_before),
+            static_cast<long long>(run.found_after), static_cast<long long>(run.exact),
+            run.seconds);
+        corrected_total.corrections += run.corrections;
+        corrected_total.wrong_before += run.wrong_before;
+        corrected_total.wrong_after += run.wrong_after;
+        corrected_total.found_before += run.found_before;
+        corrected_total.found_after += run.found_after;
+        corrected_total.exact += run.exact;
+        corrected_total.seconds += run.seconds;
+        if (retrack_10s_seconds < 0 && tracks.size() >= 300) {
+          CandidateList cached(frames);
+          retrack_10s_cached_seconds = bench::timeRetrack(cached, tracks, calibration, 300);
+          // The video opened (its frame times listed) before the clock starts, as in the studio.
+          const std::unique_ptr<CandidateSource> decoded = videoCandidates(video, calibration);
+          retrack_10s_seconds = bench::timeRetrack(*decoded, tracks, calibration, 300);
+        }
+      }
       TrackerOptions thesis;
       thesis.method = AssignmentMethod::thesis;
       TrackSummary thesis_summary;
@@ -291,6 +322,21 @@ int main(int argc, char** argv) {
         double(tracked_frames) / track_seconds, static_cast<long long>(tracked_frames),
         track_seconds, double(tracked_frames) / read_track_seconds);
     std::printf("last seed's rejections: %s\n", last_summary.brief().c_str());
+    if (corrections) {
+      std::printf(
+          "\ncorrections (one per wrong run, its first frame): %lld corrections; wrong %s -> %s "
+          "of the found; %lld of %lld corrected frames exact; applyCorrections on cached "
+          "detections %.3f s in all\n",
+          static_cast<long long>(corrected_total.corrections),
+          pct(corrected_total.wrong_before, corrected_total.found_before).c_str(),
+          pct(corrected_total.wrong_after, corrected_total.found_after).c_str(),
+          static_cast<long long>(corrected_total.exact),
+          static_cast<long long>(corrected_total.corrections), corrected_total.seconds);
+      std::printf(
+          "re-track of a 10 s span (300 frames; goal <= 0.5 s): %.3f s on the detections "
+          "in memory, %.3f s decoding and detecting the frames on demand\n",
+          retrack_10s_cached_seconds, retrack_10s_seconds);
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "track_bench: %s\n", e.what());
