@@ -1,5 +1,6 @@
 #include "ilme/markers/calibrate_video.hpp"
 
+#include <array>
 #include <cmath>
 
 #include "ilme/markers/detections_csv.hpp"
@@ -69,9 +70,22 @@ Calibration calibrateVideo(const std::filesystem::path& video,
   input.threshold_parameters = detectorParameters(options.detector);
   input.hand = options.hand;
   MarkerDetector detector(options.detector);
+  std::array<std::int64_t, 3> frame_index{};
   for (Expression e : kExpressions) {
     const std::size_t k = static_cast<std::size_t>(e);
     const media::VideoFrame frame = source.frameAt(options.times_ms[k]);
+    frame_index[k] = frame.index;
+    for (Expression earlier : kExpressions) {
+      const std::size_t j = static_cast<std::size_t>(earlier);
+      if (j >= k || frame_index[j] != frame.index) continue;
+      // Two expressions on one frame cannot span the face's range (the studio's pane asks the
+      // same): the normalization would divide by zero.
+      throw InputError("--" + std::string(toString(earlier)) + " and --" +
+                       std::string(toString(e)) + " show the same frame of " + video.string() +
+                       " (frame " + std::to_string(frame.index) + " at " +
+                       std::to_string(frame.time_ms) +
+                       " ms); pick three different frames, one per expression");
+    }
     input.frames[k].time_ms = frame.time_ms;
     input.frames[k].candidates = detector.detect(frame);
   }

@@ -528,13 +528,7 @@ Calibration calibrate(const CalibrationInput& input, const CalibrateOptions& opt
     };
     return residual(flipped) < residual(proper);
   }());
-  IdentifyOptions relative;
-  relative.method = IdentifyMethod::similarity;
-  relative.mirror = MirrorMode::no;
-  relative.outlier_fraction = 0.9;
-  relative.max_rotation_deg = 25.0;
-  relative.min_scale = 0.75;
-  relative.max_scale = 1.33;
+  const IdentifyOptions relative = identifyAgainstNeutral(AgainstNeutral::expression);
   const std::vector<Point2d> neutral = c.positions(Expression::neutral);
   // With the mouth open the teeth show as rows of bright blobs between the lips, and may merge
   // into wide regions: neither is tape. Rows (the teeth's signature, tracker.hpp toothLike),

@@ -337,6 +337,17 @@ Identification identifyThesis(const MarkerLayout& layout, const std::vector<Poin
 
 }  // namespace
 
+IdentifyOptions identifyAgainstNeutral(AgainstNeutral purpose) {
+  IdentifyOptions o;
+  o.method = IdentifyMethod::similarity;
+  o.mirror = MirrorMode::no;
+  o.outlier_fraction = purpose == AgainstNeutral::expression ? 0.9 : 0.6;
+  o.max_rotation_deg = 25.0;
+  o.min_scale = 0.75;
+  o.max_scale = 1.33;
+  return o;
+}
+
 Status IdentifyOptions::validate() const {
   if (!(outlier_fraction > 0.0 && outlier_fraction <= 5.0)) {
     return Status::invalid("outlier_fraction " + std::to_string(outlier_fraction) +

@@ -457,11 +457,7 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
   std::size_t lost = 0;
   for (const auto& s : state_) lost += s.found ? 0 : 1;
   if (n >= 2 && (!started_ || 2 * lost > m)) {
-    IdentifyOptions relative;
-    relative.outlier_fraction = 0.6;
-    relative.max_rotation_deg = 25.0;
-    relative.min_scale = 0.75;
-    relative.max_scale = 1.33;
+    const IdentifyOptions relative = identifyAgainstNeutral(AgainstNeutral::refind);
     const Identification id =
         identifyPoints(calibration_.layout, calibration_.positions(Expression::neutral),
                        centres(frame.candidates), relative);

@@ -34,20 +34,6 @@ QString seconds(std::int64_t ms) {
   return QString::number(static_cast<double>(ms) / 1000.0, 'f', 3);
 }
 
-// How calibration identifies the minimum and maximum against the actor's neutral
-// (markers/calibration.cpp): the overlay and the failure diagnosis use the same, so what the pane
-// names is what calibration will find.
-markers::IdentifyOptions againstNeutralOptions() {
-  markers::IdentifyOptions o;
-  o.method = markers::IdentifyMethod::similarity;
-  o.mirror = markers::MirrorMode::no;
-  o.outlier_fraction = 0.9;
-  o.max_rotation_deg = 25.0;
-  o.min_scale = 0.75;
-  o.max_scale = 1.33;
-  return o;
-}
-
 // Identification at each expression's frame as calibration does it (neutral against the layout's
 // shape, min and max against the neutral found), with hand-given markers counting as found: every
 // marker not found, with where the fitted face puts it. Calibration itself stops at the first
@@ -64,7 +50,8 @@ MissingMarkers diagnoseMissing(const std::filesystem::path& video,
     const media::VideoFrame frame = source.frameAt(options.times_ms[static_cast<std::size_t>(e)]);
     const std::vector<markers::Candidate> candidates = detector.detect(frame);
     const markers::IdentifyOptions identify =
-        against_neutral ? againstNeutralOptions() : markers::IdentifyOptions{};
+        against_neutral ? markers::identifyAgainstNeutral(markers::AgainstNeutral::expression)
+                        : markers::IdentifyOptions{};
     std::vector<markers::Point2d> points = markers::centres(candidates);
     const auto hand = options.hand.find(e);
     std::vector<bool> by_hand(layout.size(), false);
@@ -306,9 +293,9 @@ void CalibratePane::detect() {
   const markers::MarkerLayout layout = layoutOf(*document_);
   if (const auto& calibration = document_->calibration()) {
     // Against the actor's own neutral (pixels): names hold at the extreme expressions too.
-    identification_ =
-        markers::identifyPoints(layout, calibration->positions(Expression::neutral),
-                                markers::centres(candidates_), againstNeutralOptions());
+    identification_ = markers::identifyPoints(
+        layout, calibration->positions(Expression::neutral), markers::centres(candidates_),
+        markers::identifyAgainstNeutral(markers::AgainstNeutral::expression));
   } else {
     // As calibration identifies the neutral: regions too dim at their brightest to be tape
     // (teeth, skin glints; CalibrateOptions::min_peak_ratio of the median peak) take no part, so

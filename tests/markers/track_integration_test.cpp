@@ -117,6 +117,13 @@ TEST_CASE(
                 (dir / "t.csv").string(),
             &out) == 1);
   CHECK_THAT(out, Catch::Contains("640x360") && Catch::Contains("800x448"));
+  // Two expressions on one frame (1.0 s and 1.01 s at 30 fps): refused, as the studio's pane does.
+  CHECK(run("calibrate " + video + " --neutral 1.0 --min 1.01 --max 2 -o " +
+                (dir / "same.json").string(),
+            &out) == 1);
+  CHECK_THAT(out, Catch::Contains("--neutral and --min show the same frame") &&
+                      Catch::Contains("pick three different frames"));
+  CHECK_FALSE(std::filesystem::exists(dir / "same.json"));
   CHECK(run("calibrate " + video + " --min 1 --max 2 -o x.json", &out) == 2);
   CHECK_THAT(out, Catch::Contains("--neutral"));
 }

@@ -63,6 +63,14 @@ struct IdentifyOptions {
   Status validate() const;
 };
 
+// Identification against the actor's own neutral expression (a calibration of the same camera):
+// the face may have turned a little (25 degrees) and moved nearer or farther (0.75..1.33x), never
+// mirrored. `expression`: calibration's minimum and maximum, and the studio's overlay of them (a
+// marker may be far from neutral: outliers up to 0.9 of the face's size); `refind`: the tracker
+// finding the face again after losing most markers (0.6).
+enum class AgainstNeutral { expression, refind };
+IdentifyOptions identifyAgainstNeutral(AgainstNeutral purpose);
+
 struct Identification {
   // Per layout marker (layout order), the index of its candidate, or nullopt when not found.
   std::vector<std::optional<std::size_t>> candidate_of_marker;
