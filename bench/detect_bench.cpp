@@ -11,6 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/detect_video.hpp"
 #include "ilme/markers/detector.hpp"
 #include "ilme/media/video_source.hpp"
@@ -196,6 +198,40 @@ int main(int argc, char** argv) {
         "  CPU ms per frame: decode %.2f, decode+detect %.2f (1 thr) %.2f (2 thr); "
         "CPU ratio %.2f / %.2f\n",
         cpu_decode, cpu_one, cpu_two, cpu_decode / cpu_one, cpu_decode / cpu_two);
+    std::fflush(stdout);
+  }
+
+  // Tracking at the decoder's speed (issue 11): `ilme track`'s path, decode + detect + track,
+  // with windowed detection (default) and full-frame detection on all cores, against
+  // decode-only. Calibrated on the capture's own calibration holds.
+  std::printf("\nTracking speed (decode + detect + track, as ilme track; goal >= 0.9 of decode)\n");
+  std::printf("%-16s %10s %14s %14s %8s %8s\n", "clip", "decode fps", "track windowed",
+              "track full", "ratio w", "ratio f");
+  for (std::size_t i = 0; i < clips.size(); ++i) {
+    const Case& c = cases[i];
+    ilme::markers::CalibrateVideoOptions cal;
+    cal.layout = ilme::markers::defaultMarkerLayout();
+    cal.times_ms = {1250, 1950, 2600};
+    const ilme::markers::Calibration calibration = ilme::markers::calibrateVideo(clips[i], cal);
+    std::int64_t frames = 0;
+    double decode = 0.0, windowed = 0.0, full = 0.0;
+    for (int run = 0; run < 3; ++run) {
+      decode = std::max(decode, decodeOnlyFps(clips[i], &frames));
+      for (bool window : {true, false}) {
+        ilme::markers::TrackVideoOptions options;
+        options.windowed = window;
+        const auto started = std::chrono::steady_clock::now();
+        const auto result = ilme::markers::trackVideo(clips[i], calibration, options, {}, "bench");
+        const double took =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        const double fps = static_cast<double>(result.tracks.size()) / took;
+        (window ? windowed : full) = std::max(window ? windowed : full, fps);
+      }
+    }
+    char label[64];
+    std::snprintf(label, sizeof(label), "%dx%d@%.0f", c.width, c.height, c.fps);
+    std::printf("%-16s %10.0f %14.0f %14.0f %8.2f %8.2f\n", label, decode, windowed, full,
+                windowed / decode, full / decode);
     std::fflush(stdout);
   }
 

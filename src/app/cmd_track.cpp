@@ -41,6 +41,13 @@ int runTrack(const QStringList& args) {
        "corrections CSV (frame,marker,x,y,state; docs/formats.md): those marker-frames "
        "exactly as given, re-tracked from each until the track rejoins",
        "FILE"});
+  parser.addOption({"full-frame",
+                    "detect in every whole frame (on --threads workers) instead of only in "
+                    "windows around the markers' predicted positions (default: windows, with a "
+                    "full-frame pass on the first frame, after a loss and every "
+                    "--full-frame-every frames)"});
+  parser.addOption(
+      {"full-frame-every", "windowed detection: a full-frame pass every N frames", "N", "30"});
   parser.addOption({"no-gap-fill", "leave lost spans `lost` instead of interpolating them"});
   parser.addOption(
       {"max-gap", "longest lost span to interpolate, seconds (default 0 = any)", "S", "0"});
@@ -71,6 +78,9 @@ int runTrack(const QStringList& args) {
         throw UsageError{"--tune: " + status.message()};
       }
     }
+    options.windowed = !parser.isSet("full-frame");
+    options.full_frame_every = static_cast<int>(optionInt(parser, "full-frame-every"));
+    if (options.full_frame_every < 1) throw UsageError{"--full-frame-every must be >= 1"};
     options.fill_gaps = !parser.isSet("no-gap-fill");
     options.gaps.max_gap_ms =
         static_cast<std::int64_t>(std::llround(optionDouble(parser, "max-gap") * 1000.0));

@@ -1,6 +1,13 @@
 #include "ilme/markers/calibrate_video.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <thread>
 
 #include "ilme/markers/detections_csv.hpp"
 #include "ilme/media/video_source.hpp"
@@ -78,6 +85,146 @@ Calibration calibrateVideo(const std::filesystem::path& video,
   return calibrate(input, options.calibrate);
 }
 
+namespace {
+
+// Decodes on its own thread (a bounded queue of frames), detects on the calling thread in
+// windows around the markers' predicted positions, and tracks. Returns the frames decoded.
+template <typename Track>
+std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration& calibration,
+                           const TrackVideoOptions& options, const Progress& progress,
+                           Tracker& tracker, Track&& track) {
+  const DetectorOptions detector_options = detectorOptionsFrom(calibration.threshold_parameters);
+  throwIfInvalid(detector_options.validate(), "the calibration's threshold parameters");
+  MarkerDetector detector(detector_options);
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<media::VideoFrame> queue;
+  bool finished = false, stop = false;
+  std::exception_ptr failure;
+  constexpr std::size_t kQueue = 6;
+  std::thread decoder([&] {
+    try {
+      media::VideoSource source(video, {.colour = false, .decoder_threads = 2});
+      media::VideoFrame frame;
+      while (source.next(frame)) {
+        std::unique_lock lock(mutex);
+        changed.wait(lock, [&] { return stop || queue.size() < kQueue; });
+        if (stop) break;
+        queue.push_back(std::move(frame));
+        changed.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard lock(mutex);
+      failure = std::current_exception();
+    }
+    std::lock_guard lock(mutex);
+    finished = true;
+    changed.notify_all();
+  });
+  struct JoinOnExit {
+    std::thread& thread;
+    std::mutex& mutex;
+    std::condition_variable& changed;
+    bool& stop;
+    ~JoinOnExit() {
+      {
+        std::lock_guard lock(mutex);
+        stop = true;
+      }
+      changed.notify_all();
+      if (thread.joinable()) thread.join();
+    }
+  } join_on_exit{decoder, mutex, changed, stop};
+
+  const std::size_t m = calibration.layout.size();
+  const double max_move = options.tracker.max_move_px_at_720p * calibration.video_height / 720.0;
+  const int pad = detector_options.block_size_px / 2 + 2;
+  std::vector<Point2d> previous(m);
+  std::vector<char> had_previous(m, 0);
+  std::int64_t frames = 0;
+  while (true) {
+    media::VideoFrame frame;
+    {
+      std::unique_lock lock(mutex);
+      changed.wait(lock, [&] { return finished || !queue.empty(); });
+      if (queue.empty()) {
+        if (failure) std::rethrow_exception(failure);
+        break;
+      }
+      frame = std::move(queue.front());
+      queue.pop_front();
+      changed.notify_all();
+    }
+    progress.checkCancelled();
+    const auto& now = tracker.current();
+    bool full =
+        frames == 0 || options.full_frame_every <= 1 || frames % options.full_frame_every == 0;
+    for (std::size_t i = 0; i < m && !full; ++i) full = !now[i].found || !had_previous[i];
+    FrameCandidates candidates;
+    candidates.frame = frame.index;
+    candidates.time_ms = frame.time_ms;
+    if (full) {
+      candidates.candidates = detector.detect(frame);
+    } else {
+      // One window per marker around its prediction; overlapping windows merge.
+      std::vector<cv::Rect> windows;
+      for (std::size_t i = 0; i < m; ++i) {
+        const Point2d p{now[i].x, now[i].y};
+        const Point2d v = p - previous[i];
+        const Point2d c = p + v;
+        const double half = 0.5 * max_move + 2.0 * std::hypot(v.x, v.y);
+        windows.emplace_back(static_cast<int>(std::floor(c.x - half)),
+                             static_cast<int>(std::floor(c.y - half)),
+                             static_cast<int>(std::ceil(2.0 * half)) + 1,
+                             static_cast<int>(std::ceil(2.0 * half)) + 1);
+      }
+      for (bool merged = true; merged;) {
+        merged = false;
+        for (std::size_t a = 0; a < windows.size() && !merged; ++a) {
+          for (std::size_t b = a + 1; b < windows.size() && !merged; ++b) {
+            if ((windows[a] & windows[b]).area() > 0) {
+              windows[a] |= windows[b];
+              windows.erase(windows.begin() + static_cast<std::ptrdiff_t>(b));
+              merged = true;
+            }
+          }
+        }
+      }
+      const cv::Rect image(0, 0, frame.width, frame.height);
+      for (const cv::Rect& w : windows) {
+        cv::Rect padded(w.x - pad, w.y - pad, w.width + 2 * pad, w.height + 2 * pad);
+        padded &= image;
+        if (padded.area() <= 0) continue;
+        for (const Candidate& c : detector.detectIn(
+                 frame, RegionOfInterest{padded.x, padded.y, padded.width, padded.height})) {
+          // Only regions well inside the window are the same as a full-frame pass's (at the
+          // image's edge both passes see the same replicated border).
+          const double r = 0.5 * std::hypot(c.box_width, c.box_height) + 1.0;
+          const bool left = w.x <= 0 || c.x - r >= w.x;
+          const bool top = w.y <= 0 || c.y - r >= w.y;
+          const bool right = w.x + w.width >= frame.width || c.x + r <= w.x + w.width;
+          const bool bottom = w.y + w.height >= frame.height || c.y + r <= w.y + w.height;
+          if (left && top && right && bottom) candidates.candidates.push_back(c);
+        }
+      }
+      std::sort(candidates.candidates.begin(), candidates.candidates.end(),
+                [](const Candidate& a, const Candidate& b) {
+                  return a.y != b.y ? a.y < b.y : a.x < b.x;
+                });
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      had_previous[i] = now[i].found ? 1 : 0;
+      previous[i] = {now[i].x, now[i].y};
+    }
+    track(candidates);
+    ++frames;
+  }
+  return frames;
+}
+
+}  // namespace
+
 TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibration& calibration,
                             const TrackVideoOptions& options, const Progress& progress,
                             const std::string& calibration_source) {
@@ -123,6 +270,8 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
     if (count == 0) {
       throw InputError(options.detections->string() + ": no frames; run 'ilme detect' again");
     }
+  } else if (options.windowed) {
+    result.frames_detected = trackWindowed(video, calibration, options, progress, tracker, track);
   } else {
     DetectVideoOptions detect;
     detect.detector = detectorOptionsFrom(calibration.threshold_parameters);

@@ -180,6 +180,23 @@ std::vector<Candidate> MarkerDetector::detect(const media::VideoFrame& frame) {
   return detect(frame.luma.data(), frame.width, frame.height, frame.width);
 }
 
+std::vector<Candidate> MarkerDetector::detectIn(const media::VideoFrame& frame,
+                                                const RegionOfInterest& window) {
+  const std::optional<RegionOfInterest> user = options_.roi;
+  RegionOfInterest r = window;
+  if (user) {
+    const int x0 = std::max(r.x, user->x), y0 = std::max(r.y, user->y);
+    const int x1 = std::min(r.x + r.width, user->x + user->width);
+    const int y1 = std::min(r.y + r.height, user->y + user->height);
+    r = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+  }
+  if (r.width <= 0 || r.height <= 0) return {};
+  options_.roi = r;
+  std::vector<Candidate> out = detect(frame);
+  options_.roi = user;
+  return out;
+}
+
 std::vector<Candidate> MarkerDetector::detect(const cv::Mat& luma) {
   CV_Assert(luma.type() == CV_8UC1);
   return detect(luma.data, luma.cols, luma.rows, static_cast<std::ptrdiff_t>(luma.step));

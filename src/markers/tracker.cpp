@@ -342,6 +342,15 @@ void Tracker::restartFrom(const std::vector<MarkerObservation>& observations) {
   for (auto& s : state_) {
     if (s.found) s.face_relative = back.apply(s.position);
   }
+  // Jaw followers restart from the offsets these positions show (or forget a stale one).
+  if (anchor_ >= 0) {
+    const MarkerState& a = state_[static_cast<std::size_t>(anchor_)];
+    for (std::size_t i : followers_) {
+      MarkerState& s = state_[i];
+      s.offset_known = s.found && a.found;
+      if (s.offset_known) s.anchor_offset = s.position - a.position;
+    }
+  }
 }
 
 void Tracker::place(std::size_t marker, const MarkerObservation& observation) {

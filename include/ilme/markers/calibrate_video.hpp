@@ -53,6 +53,14 @@ struct TrackVideoOptions {
   int threads = 0;  // detection threads when there is no detections file (0 = all cores)
   // A detections CSV of this video (`ilme detect`): tracking then skips decoding and detection.
   std::optional<std::filesystem::path> detections;
+  // Windowed detection (no detections file): detect only in windows around the markers'
+  // predicted positions (half side 0.5 x the tracker's max move + twice the last frame's motion,
+  // plus the threshold's block as margin), with a full-frame pass on the first frame, on every
+  // frame after a marker is lost, and every `full_frame_every` frames. A region counts only when
+  // it lies inside its window, so the candidates the markers take are those of a full-frame pass.
+  // Default on; off = every frame in full, on `threads` workers (detectVideo).
+  bool windowed = true;
+  int full_frame_every = 30;
 };
 
 struct TrackVideoResult {

@@ -97,6 +97,10 @@ class MarkerDetector {
                                 std::ptrdiff_t stride);
   std::vector<Candidate> detect(const cv::Mat& luma);  // CV_8UC1
   std::vector<Candidate> detect(const media::VideoFrame& frame);
+  // Only inside `window` (intersected with options().roi when that is set): windowed tracking
+  // (calibrate_video.hpp). The threshold near the window's edge sees replicated borders, so a
+  // region is the same as in a full-frame pass when it lies at least block_size_px / 2 inside.
+  std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window);
 
  private:
   DetectorOptions options_;
