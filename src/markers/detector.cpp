@@ -15,8 +15,8 @@ constexpr int kCoreDepth = 16;   // its core: the pixels within this many levels
 // weight luma - (peak - kCoreDepth), in box-relative + box.tl() pixel indices. False when the
 // core is too small to trust (a few noisy pixels touching 250 on unsaturated tape): under 10
 // pixels or under 10 % of the region.
-bool coreCentreOf(const cv::Mat& src, const cv::Mat& mask, const cv::Rect& box, int peak,
-                  std::int64_t count, Candidate& c) {
+bool coreCentreOf(const cv::Mat& src, const cv::Mat& mask, const cv::Rect& box, cv::Point origin,
+                  int peak, std::int64_t count, Candidate& c) {
   const int floor_luma = peak - kCoreDepth;
   double core_w = 0.0, core_wx = 0.0, core_wy = 0.0;
   std::int64_t core = 0;
@@ -28,12 +28,12 @@ bool coreCentreOf(const cv::Mat& src, const cv::Mat& mask, const cv::Rect& box, 
       const double w = l[x] - floor_luma;
       ++core;
       core_w += w;
-      core_wx += w * (box.x + x);
-      core_wy += w * (box.y + y);
+      core_wx += w * (origin.x + box.x + x);
+      core_wy += w * (origin.y + box.y + y);
     }
   }
   if (core < 10 || 10 * core < count || core_w <= 0.0) return false;
-  c.x = core_wx / core_w;
+  c.x = core_wx / core_w;  // image pixel indices
   c.y = core_wy / core_w;
   return true;
 }
@@ -259,8 +259,9 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
         peak = std::max<int>(peak, l[x]);
         const double w = std::max(0.0, e[x] - cut);
         sum_w += w;
-        sum_wx += w * (box.x + x);
-        sum_wy += w * (box.y + y);
+        // Image (not window) coordinates: a window gives the same sums as the full frame.
+        sum_wx += w * (area.x + box.x + x);
+        sum_wy += w * (area.y + box.y + y);
         sum_x += box.x + x;
         sum_y += box.y + y;
         max_x = std::max(max_x, box.x + x);
@@ -270,23 +271,25 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
     if (count == 0 || area_px2 < min_area || (max_area > 0.0 && area_px2 > max_area)) continue;
 
     Candidate c;
+    // The centre in image pixel indices (sums in image coordinates, so a window gives exactly
+    // the full frame's values).
     if (options_.centre == CentreMethod::kThesis) {
-      c.x = max_x;
-      c.y = box.y + (box.height - 1) / 2.0;
+      c.x = area.x + max_x;
+      c.y = area.y + box.y + (box.height - 1) / 2.0;
     } else if (options_.centre == CentreMethod::kSaturatedCore && peak >= kSaturated &&
-               coreCentreOf(src, mask_, box, peak, count, c)) {
+               coreCentreOf(src, mask_, box, area.tl(), peak, count, c)) {
       // Tape saturates, teeth and skin glints do not: a region that does is centred on its
       // near-saturated core, so a tooth merged with the lower lip's tape does not pull it.
     } else if (sum_w > 0.0) {
       c.x = sum_wx / sum_w;
       c.y = sum_wy / sum_w;
     } else {
-      c.x = sum_x / count;
-      c.y = sum_y / count;
+      c.x = area.x + sum_x / count;
+      c.y = area.y + sum_y / count;
     }
     // From pixel indices to image coordinates (docs/formats.md: pixel centres at integer + 0.5).
-    c.x += area.x + 0.5;
-    c.y += area.y + 0.5;
+    c.x += 0.5;
+    c.y += 0.5;
     c.area_px2 = area_px2;
     // minAreaRect passes through the outer pixel centres; grow it by one pixel to cover them.
     const cv::RotatedRect rotated = cv::minAreaRect(contour);
