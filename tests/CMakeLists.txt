@@ -35,3 +35,7 @@ foreach(layer IN LISTS ILME_LAYERS ITEMS app)
     ilme_test(${layer} DEPS ${deps})
   endif()
 endforeach()
+# The studio's click-throughs use QTest (keyClick for the shortcuts, qWaitForWindowActive).
+if(TARGET test_studio)
+  target_link_libraries(test_studio PRIVATE Qt6::Test)
+endif()

@@ -90,7 +90,39 @@ void FrameView::mouseDoubleClickEvent(QMouseEvent* event) {
   if (auto p = framePixelAt(event->position())) emit doubleClicked(p->x(), p->y());
 }
 
+std::optional<std::size_t> FrameView::markAt(const QPointF& widget_position) const {
+  const QRectF target = imageRect();
+  if (image_.isNull() || target.width() <= 0) return std::nullopt;
+  const double scale = target.width() / std::max(1, image_.width());
+  std::optional<std::size_t> best;
+  double best_distance = 0.0;
+  for (std::size_t i = 0; i < marks_.size(); ++i) {
+    const QPointF at = widgetPositionOf(marks_[i].x, marks_[i].y);
+    const double distance = std::hypot(at.x() - widget_position.x(), at.y() - widget_position.y());
+    if (distance <= std::max(8.0, marks_[i].radius_px * scale) &&
+        (!best || distance < best_distance)) {
+      best = i;
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
+QPointF FrameView::widgetPositionOf(double x_px, double y_px) const {
+  const QRectF target = imageRect();
+  const double scale = target.width() / std::max(1, image_.width());
+  return target.topLeft() + QPointF(x_px, y_px) * scale;
+}
+
 void FrameView::mousePressEvent(QMouseEvent* event) {
+  if (draggable_ && event->button() == Qt::LeftButton) {
+    dragging_ = markAt(event->position());
+    if (dragging_) {
+      setCursor(Qt::ClosedHandCursor);
+      return;
+    }
+  }
+  if (event->button() == Qt::RightButton) right_press_ = event->position();
   if (zoomable_ && (event->button() == Qt::MiddleButton || event->button() == Qt::RightButton)) {
     pan_from_ = event->position();
     setCursor(Qt::ClosedHandCursor);
@@ -100,6 +132,14 @@ void FrameView::mousePressEvent(QMouseEvent* event) {
 }
 
 void FrameView::mouseMoveEvent(QMouseEvent* event) {
+  if (dragging_) {
+    if (auto at = framePixelAt(event->position())) {
+      marks_[*dragging_].x = at->x();
+      marks_[*dragging_].y = at->y();
+      update();
+    }
+    return;
+  }
   if (!pan_from_) {
     event->ignore();
     return;
@@ -114,6 +154,24 @@ void FrameView::mouseMoveEvent(QMouseEvent* event) {
 }
 
 void FrameView::mouseReleaseEvent(QMouseEvent* event) {
+  if (dragging_ && event->button() == Qt::LeftButton) {
+    const std::size_t mark = *dragging_;
+    dragging_.reset();
+    unsetCursor();
+    if (auto at = framePixelAt(event->position())) {
+      emit markDragged(mark, at->x(), at->y(), event->modifiers());
+    }
+    return;
+  }
+  if (draggable_ && event->button() == Qt::RightButton) {
+    const QPointF moved = event->position() - right_press_;
+    if (std::hypot(moved.x(), moved.y()) < 4.0) {
+      if (auto at = framePixelAt(event->position())) {
+        emit contextMenuAt(markAt(event->position()), at->x(), at->y(),
+                           event->globalPosition().toPoint());
+      }
+    }
+  }
   if (!pan_from_) {
     event->ignore();
     return;

@@ -62,7 +62,15 @@ void HeadLoader::estimate() {
         for (const sensors::ReferenceAgreement& r : (*head)->summary.references) {
           text += "; " + QString::fromStdString(r.headline());
         }
+        status_ = text;
+        cautions_.clear();
+        for (const std::string& caution : (*head)->summary.cautions()) {
+          QString sentence = QString::fromStdString(caution);
+          if (!sentence.isEmpty()) sentence[0] = sentence[0].toUpper();
+          cautions_ << sentence + ".";
+        }
         emit message(text);
+        emit cautionsChanged(cautions_);
       });
 }
 

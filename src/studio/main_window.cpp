@@ -2,7 +2,9 @@
 
 #include <QApplication>
 #include <QCloseEvent>
+#include <QDateTime>
 #include <QDesktopServices>
+#include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QInputDialog>
@@ -18,6 +20,8 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QToolButton>
+#include <QUndoStack>
+#include <QUndoView>
 #include <QUrl>
 #include <algorithm>
 #include <cmath>
@@ -150,6 +154,18 @@ MainWindow::MainWindow(QWidget* parent)
   preview_->setStaleCheck([this] { return staleReason(); });
   head_ = new HeadLoader(document_, this);
   connect(head_, &HeadLoader::message, this, show_message);
+  // Under the head's status line: where the head rotation is less sure, as the summary says.
+  head_cautions_ = new QLabel;
+  head_cautions_->setObjectName("headCautions");
+  head_cautions_->setWordWrap(true);
+  head_cautions_->setStyleSheet("color: #d09030;");
+  head_cautions_->setVisible(false);
+  statusBar()->addPermanentWidget(head_cautions_, 1);
+  connect(head_, &HeadLoader::cautionsChanged, this, [this](const QStringList& cautions) {
+    head_cautions_->setText(cautions.join("\n"));
+    head_cautions_->setToolTip(head_->statusText() + "\n" + cautions.join("\n"));
+    head_cautions_->setVisible(!cautions.isEmpty());
+  });
   connect(head_, &HeadLoader::failed, this, [this](const QString& text) {
     showError(tr("Cannot estimate the head rotation"),
               text + "\n" +
@@ -180,7 +196,40 @@ void MainWindow::saveLayout() {
   settings.setValue("window/pane", panes_->currentIndex());
 }
 
+// Edit: Undo (Ctrl+Z), Redo (Ctrl+Shift+Z) and the history of edits (a dock with a QUndoView;
+// clicking an entry goes back or forward to it).
+void MainWindow::buildEditMenu() {
+  QUndoStack* stack = document_->undoStack();
+  QMenu* edit = new QMenu(tr("&Edit"), this);
+  edit->setObjectName("menuEdit");
+  ui_->menubar->insertMenu(ui_->menuView->menuAction(), edit);
+  undo_action_ = stack->createUndoAction(this, tr("&Undo"));
+  undo_action_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Z));
+  undo_action_->setObjectName("actionUndo");
+  redo_action_ = stack->createRedoAction(this, tr("&Redo"));
+  redo_action_->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z));
+  redo_action_->setObjectName("actionRedo");
+  edit->addAction(undo_action_);
+  edit->addAction(redo_action_);
+  edit->addSeparator();
+  auto* dock = new QDockWidget(tr("History"), this);
+  dock->setObjectName("historyDock");
+  history_ = new QUndoView(stack, dock);
+  history_->setEmptyLabel(tr("<as opened>"));
+  dock->setWidget(history_);
+  addDockWidget(Qt::RightDockWidgetArea, dock);
+  dock->hide();
+  QAction* history = dock->toggleViewAction();
+  history->setText(tr("&History"));
+  history->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_H));
+  edit->addAction(history);
+  // The shortcuts work wherever the focus is in the window.
+  addAction(undo_action_);
+  addAction(redo_action_);
+}
+
 void MainWindow::buildMenus() {
+  buildEditMenu();
   connect(ui_->actionNew, &QAction::triggered, this, [this] {
     if (!maybeSave()) return;
     const QString video = QFileDialog::getOpenFileName(
@@ -294,6 +343,10 @@ void MainWindow::showShortcuts() {
       "pans</td></tr>"
       "<tr><td><b>F</b></td><td>frame the head in the preview; left drag orbits, middle drag "
       "pans, the wheel zooms</td></tr>"
+      "<tr><td><b>Ctrl+Z / Ctrl+Shift+Z</b></td><td>undo / redo any edit; Ctrl+H shows the "
+      "history</td></tr>"
+      "<tr><td><b>Drag a marker</b></td><td>Track: correct it on this frame (snaps to a blob; "
+      "Shift: exactly where dropped); right-click: hide it, delete its correction</td></tr>"
       "<tr><td><b>Ctrl+N / O / S</b></td><td>new project from a video / open / save</td></tr>"
       "<tr><td><b>Ctrl+P / E</b></td><td>Process all takes / Export takes</td></tr>"
       "</table>");
@@ -355,7 +408,40 @@ bool MainWindow::openProject(const fs::path& file) {
   rememberRecent(document_->file());
   QSettings().setValue("folders/project", qpath(document_->file().parent_path()));
   statusBar()->showMessage(tr("Opened %1").arg(qpath(document_->file())), 5000);
+  offerRecovery();
   return true;
+}
+
+// Edits the studio wrote to the recovery file but never saved (a crash, a kill): restore them
+// (the project then shows as modified; Save keeps them) or throw them away.
+void MainWindow::offerRecovery() {
+  const fs::path file = document_->file();
+  if (!StudioDocument::hasNewerRecovery(file)) return;
+  const QString when = QFileInfo(qpath(StudioDocument::recoveryPath(file)))
+                           .lastModified()
+                           .toString("yyyy-MM-dd hh:mm:ss");
+  const QString question =
+      tr("The studio stopped on %1 with unsaved edits to this project. Restore them?").arg(when);
+  const QMessageBox::StandardButton answer =
+      recovery_prompt_ ? recovery_prompt_(question)
+                       : QMessageBox::question(this, tr("Restore unsaved edits"), question,
+                                               QMessageBox::Yes | QMessageBox::No,
+                                               QMessageBox::Yes);
+  if (answer != QMessageBox::Yes) {
+    document_->discardRecovery();
+    return;
+  }
+  try {
+    document_->restoreRecovery();
+    statusBar()->showMessage(tr("Restored the unsaved edits; save to keep them"), 8000);
+  } catch (const std::exception& error) {
+    showError(tr("Cannot restore the unsaved edits"), QString::fromStdString(error.what()));
+  }
+}
+
+void MainWindow::setRecoveryPrompt(
+    std::function<QMessageBox::StandardButton(const QString&)> prompt) {
+  recovery_prompt_ = std::move(prompt);
 }
 
 bool MainWindow::newProjectFromVideo(const fs::path& video) {
@@ -411,6 +497,7 @@ bool MainWindow::maybeSave() {
                                   QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel,
                                   QMessageBox::Save);
   if (answer == QMessageBox::Save) return save();
+  if (answer == QMessageBox::Discard) document_->discardRecovery();
   return answer == QMessageBox::Discard;
 }
 

@@ -26,6 +26,7 @@ struct StudioArguments {
   std::string tab;
   std::optional<double> time_s;
   std::string screenshot;
+  std::string test_correct;  // FRAME,MARKER,X,Y: the recovery test's edit (not in the usage)
   bool help = false;
   std::string error;  // a usage error, empty when the arguments are fine
 };
@@ -61,6 +62,8 @@ StudioArguments parseArguments(int argc, char** argv) {
       value(a.video);
     } else if (arg == "--tab") {
       value(a.tab);
+    } else if (arg == "--test-correct") {
+      value(a.test_correct);
     } else if (arg == "--screenshot") {
       value(a.screenshot);
     } else if (arg == "--time") {
@@ -125,6 +128,20 @@ int runStudio(int argc, char** argv) {
     }
   }
   if (args.time_s) window.document()->setTimeMs(std::llround(*args.time_s * 1000.0));
+  // The recovery test (tests/studio/review_test.cpp) makes one correction, says so and waits to
+  // be killed.
+  if (!args.test_correct.empty() && opened) {
+    const QStringList parts = QString::fromStdString(args.test_correct).split(',');
+    if (parts.size() == 4) {
+      try {
+        window.document()->correct({{parts[0].toLongLong(), parts[1].toStdString(), false,
+                                     parts[2].toDouble(), parts[3].toDouble()}});
+        std::cout << "edited" << std::endl;
+      } catch (const std::exception& error) {
+        std::cerr << "ilme studio: " << error.what() << std::endl;
+      }
+    }
+  }
   if (!args.screenshot.empty()) {
     // Once the window has settled and the head estimation (if any) is done, or after 20 s.
     auto* poll = new QTimer(&window);

@@ -1,10 +1,18 @@
 #include "ilme/studio/studio_document.hpp"
 
+#include <QDateTime>
+#include <QTimer>
+#include <QUndoCommand>
+#include <QUndoStack>
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
 #include "ilme/markers/calibrate_video.hpp"
+#include "ilme/markers/gap_fill.hpp"
 #include "ilme/model/assets.hpp"
 #include "ilme/model/clip_csv.hpp"
+#include "ilme/model/track_states.hpp"
 #include "ilme/pipeline/animate.hpp"
 #include "ilme/pipeline/process.hpp"
 
@@ -27,6 +35,37 @@ bool tracksMatch(const Clip& tracks, const markers::Calibration& calibration) {
     return false;
   }
 }
+
+// One edit: two closures that set the document to the state before and after it.
+class EditCommand : public QUndoCommand {
+ public:
+  EditCommand(const QString& text, std::function<void()> undo, std::function<void()> redo,
+              int merge_id)
+      : QUndoCommand(text),
+        undo_(std::move(undo)),
+        redo_(std::move(redo)),
+        merge_id_(merge_id),
+        made_ms_(QDateTime::currentMSecsSinceEpoch()) {}
+  void undo() override { undo_(); }
+  void redo() override { redo_(); }
+  int id() const override { return merge_id_; }
+  // A slider dragged through many values is one step: keep this one's undo, take the newer redo.
+  bool mergeWith(const QUndoCommand* other) override {
+    const auto* newer = dynamic_cast<const EditCommand*>(other);
+    if (newer == nullptr || newer->made_ms_ - made_ms_ > 1000) return false;
+    redo_ = newer->redo_;
+    made_ms_ = newer->made_ms_;
+    return true;
+  }
+
+ private:
+  std::function<void()> undo_;
+  std::function<void()> redo_;
+  int merge_id_;
+  qint64 made_ms_;
+};
+
+enum MergeId { kMergeThreshold = 1, kMergeSmoothing, kMergeTracking, kMergeBoneScale };
 
 }  // namespace
 
@@ -51,7 +90,110 @@ void StudioDocument::guarded(Make make) {
   }
 }
 
-StudioDocument::StudioDocument(QObject* parent) : QObject(parent) { loadRig(); }
+StudioDocument::StudioDocument(QObject* parent)
+    : QObject(parent), undo_(new QUndoStack(this)) {
+  connect(undo_, &QUndoStack::cleanChanged, this, [this] { updateModified(); });
+  // Every edit, undone and redone ones too, is on disk at once; the timer catches the rest.
+  connect(undo_, &QUndoStack::indexChanged, this, [this] { autosave(); });
+  auto* timer = new QTimer(this);
+  timer->setInterval(30000);
+  connect(timer, &QTimer::timeout, this, [this] { autosave(); });
+  timer->start();
+  autosave_timer_ = timer;
+  loadRig();
+}
+
+namespace {
+
+fs::path recoverySibling(const fs::path& project_file, const std::string& suffix) {
+  return project_file.parent_path() / ("." + project_file.stem().string() + suffix);
+}
+
+}  // namespace
+
+fs::path StudioDocument::recoveryPath(const fs::path& project_file) {
+  return recoverySibling(project_file, ".recovery.json");
+}
+
+bool StudioDocument::hasNewerRecovery(const fs::path& project_file) {
+  std::error_code ec;
+  const fs::path recovery = recoveryPath(project_file);
+  if (!fs::exists(recovery, ec)) return false;
+  if (!fs::exists(project_file, ec)) return true;
+  return fs::last_write_time(recovery, ec) >= fs::last_write_time(project_file, ec);
+}
+
+void StudioDocument::autosave() {
+  if (!has_project_ || !hasFile()) return;
+  // Back at the saved state (undone to it): nothing to recover. (The stack says so before its
+  // cleanChanged updates modified_.)
+  if (!unsaved_ && undo_->isClean()) {
+    if (undo_->count() == 0) return;  // just opened or cleared: a recovery there is the user's
+    discardRecovery();
+    return;
+  }
+  // A failed autosave must not interrupt editing; the next edit tries again.
+  try {
+    writeRecovery();
+  } catch (const std::exception&) {
+  }
+}
+
+void StudioDocument::writeRecovery() {
+  if (!has_project_ || !hasFile()) return;
+  pipeline::Project recovery = project_;
+  // Written first, so a recovery project never names files that are not there yet.
+  const fs::path corrections = recoverySibling(project_.file, ".recovery-corrections.csv");
+  markers::writeCorrectionsCsv(corrections_, corrections);
+  recovery.sources.corrections = corrections;
+  if (rig_modified_) {
+    const fs::path rig = recoverySibling(project_.file, ".recovery-rig.json");
+    rig::writeRigProfile(rig_, rig);
+    recovery.rig = rig;
+  }
+  recovery.file = recoveryPath(project_.file);
+  pipeline::saveProject(recovery, recovery.file);
+}
+
+void StudioDocument::discardRecovery() {
+  if (!hasFile()) return;
+  std::error_code ignored;
+  for (const char* suffix : {".recovery.json", ".recovery-corrections.csv", ".recovery-rig.json"}) {
+    fs::remove(recoverySibling(project_.file, suffix), ignored);
+  }
+}
+
+void StudioDocument::restoreRecovery() {
+  const fs::path file = project_.file;
+  const pipeline::Project saved = project_;
+  pipeline::Project recovery = pipeline::loadProject(recoveryPath(file));
+  const bool rig_edited = recovery.rig != saved.rig;
+  recovery.file = file;
+  load(recovery, true);
+  // The files the project itself names, not the recovery's own.
+  project_.sources.corrections = saved.sources.corrections;
+  project_.rig = saved.rig;
+  rig_modified_ = rig_edited;
+  if (!corrections_.empty() && calibration_ && !tracks_.empty()) {
+    std::vector<std::string> markers;
+    for (const markers::Correction& c : corrections_.items()) {
+      if (std::find(markers.begin(), markers.end(), c.marker) == markers.end()) {
+        markers.push_back(c.marker);
+      }
+    }
+    tracks_ = retracked(corrections_, markers);
+    ++inputs_version_;
+    invalidateDerived();
+    emit tracksChanged();
+  }
+  corrections_edited_ = !corrections_.empty();
+  emit correctionsChanged();
+}
+
+void StudioDocument::pushEdit(const QString& text, std::function<void()> undo,
+                              std::function<void()> redo, int merge_id) {
+  undo_->push(new EditCommand(text, std::move(undo), std::move(redo), merge_id));
+}
 
 StudioDocument::~StudioDocument() = default;
 
@@ -71,6 +213,10 @@ std::string StudioDocument::loadBesideFiles() {
   track_summary_.reset();
   expression_times_ms_ = {};
   detector_ = markers::DetectorOptions{};
+  corrections_ = markers::Corrections{};
+  corrections_edited_ = false;
+  corrections_problem_.clear();
+  candidates_.reset();
   try {
     if (!fs::exists(project_.calibration)) return {};
     markers::Calibration calibration = markers::readCalibration(project_.calibration);
@@ -92,6 +238,19 @@ std::string StudioDocument::loadBesideFiles() {
     }
   } catch (const std::exception& error) {
     return std::string(error.what()) + "; calibrate again to replace it";
+  }
+  // The corrections need the layout; a bad file is reported and left as it is on disk.
+  try {
+    if (project_.sources.corrections && calibration_) {
+      corrections_ = markers::readCorrectionsCsv(
+          *project_.sources.corrections, calibration_->layout,
+          static_cast<std::int64_t>(frame_times_ms_.size()));
+    }
+  } catch (const std::exception& error) {
+    corrections_ = markers::Corrections{};
+    corrections_problem_ = QString::fromStdString(error.what());
+    return std::string(error.what()) +
+           "; the studio leaves that file as it is: fix it, or make new corrections to replace it";
   }
   return {};
 }
@@ -122,6 +281,7 @@ void StudioDocument::load(pipeline::Project project, bool modified) {
   const std::string beside_problem = loadBesideFiles();
   has_project_ = true;
   invalidateDerived();
+  undo_->clear();
   setModified(modified);
   emit projectChanged();
   emit timeChanged(time_ms_);
@@ -144,6 +304,7 @@ void StudioDocument::open(const fs::path& project_file) {
 }
 
 void StudioDocument::close() {
+  discardRecovery();
   project_ = pipeline::Project{};
   has_project_ = false;
   video_.reset();
@@ -157,8 +318,13 @@ void StudioDocument::close() {
   tracks_ = Clip();
   track_summary_.reset();
   head_ = Clip();
+  corrections_ = markers::Corrections{};
+  corrections_edited_ = false;
+  corrections_problem_.clear();
+  candidates_.reset();
   loadRig();
   invalidateDerived();
+  undo_->clear();
   setModified(false);
   emit projectChanged();
   emit timeChanged(time_ms_);
@@ -181,11 +347,25 @@ void StudioDocument::saveAs(const fs::path& path) {
   const bool made_name = project.name.empty() || project.name == project.file.stem().string() ||
                          project.name == project.sources.video.stem().string();
   if (made_name) project.name = target.stem().string();
+  // The corrections: written when edited (a bad file stays untouched until then), listed once
+  // there are any.
+  if (corrections_edited_) {
+    if (!project.sources.corrections) project.sources.corrections = folder / "corrections.csv";
+    pipeline::Project saved = project;
+    saved.file = target;
+    pipeline::requireInsideProjectFolder(saved, *project.sources.corrections, "corrections file");
+    markers::writeCorrectionsCsv(corrections_, *project.sources.corrections);
+    // The tracks file holds the corrected tracks, so the next open shows them.
+    if (!tracks_.empty()) writeTracksCsv(tracks_, tracksPath());
+  }
   pipeline::saveProject(project, target);
   project.file = target;
+  discardRecovery();  // of the old file, when saved under a new name
   project_ = project;
   rig_modified_ = false;
+  corrections_edited_ = false;
   setModified(false);
+  discardRecovery();
 }
 
 QString StudioDocument::displayName() const {
@@ -233,43 +413,124 @@ void StudioDocument::setTimeMs(std::int64_t time_ms) {
 }
 
 void StudioDocument::setExpressionTimeMs(markers::Expression expression, std::int64_t time_ms) {
-  expression_times_ms_[static_cast<std::size_t>(expression)] = time_ms;
-  emit expressionTimesChanged();
+  const auto i = static_cast<std::size_t>(expression);
+  const std::int64_t before = expression_times_ms_[i];
+  if (before == time_ms) {
+    emit expressionTimesChanged();
+    return;
+  }
+  auto set = [this, i](std::int64_t value) {
+    expression_times_ms_[i] = value;
+    emit expressionTimesChanged();
+  };
+  pushEdit(tr("Pick the %1 frame").arg(QString::fromStdString(std::string(markers::toString(expression)))),
+           [set, before] { set(before); }, [set, time_ms] { set(time_ms); });
 }
 
 void StudioDocument::setHandMarker(markers::Expression expression, const std::string& marker,
                                    double x_px, double y_px) {
-  hand_[expression][marker] = markers::HandMarker{x_px, y_px, std::nullopt};
-  emit handMarkersChanged();
+  const markers::HandMarkers before = hand_;
+  markers::HandMarkers after = hand_;
+  after[expression][marker] = markers::HandMarker{x_px, y_px, std::nullopt};
+  auto set = [this](const markers::HandMarkers& value) {
+    hand_ = value;
+    emit handMarkersChanged();
+  };
+  pushEdit(tr("Place %1 by hand").arg(QString::fromStdString(marker)),
+           [set, before] { set(before); }, [set, after] { set(after); });
 }
 
 void StudioDocument::clearHandMarkers(markers::Expression expression) {
-  if (hand_.erase(expression) > 0) emit handMarkersChanged();
+  if (hand_.count(expression) == 0) return;
+  const markers::HandMarkers before = hand_;
+  markers::HandMarkers after = hand_;
+  after.erase(expression);
+  auto set = [this](const markers::HandMarkers& value) {
+    hand_ = value;
+    emit handMarkersChanged();
+  };
+  pushEdit(tr("Clear the markers placed by hand"), [set, before] { set(before); },
+           [set, after] { set(after); });
 }
 
 void StudioDocument::setDetectorOptions(const markers::DetectorOptions& options) {
   throwIfInvalid(options.validate(), "threshold");
-  detector_ = options;
-  emit detectorOptionsChanged();
+  const markers::DetectorOptions before = detector_;
+  auto set = [this](const markers::DetectorOptions& value) {
+    detector_ = value;
+    emit detectorOptionsChanged();
+  };
+  pushEdit(tr("Change the threshold"), [set, before] { set(before); },
+           [set, options] { set(options); }, kMergeThreshold);
 }
 
 void StudioDocument::setCalibration(const markers::Calibration& calibration) {
   pipeline::requireInsideProjectFolder(project_, project_.calibration, "calibration");
   pipeline::requireInsideProjectFolder(project_, tracksPath(), "tracks file");
-  markers::writeCalibration(calibration, project_.calibration);
-  calibration_ = calibration;
-  for (markers::Expression e : markers::kExpressions) {
-    expression_times_ms_[static_cast<std::size_t>(e)] = calibration.at(e).time_ms;
+  // Tracks made with the previous calibration go (on disk too, or they would come back on the
+  // next open); undo brings back both, files included.
+  const std::optional<markers::Calibration> before = calibration_;
+  const std::array<std::int64_t, 3> times_before = expression_times_ms_;
+  const Clip tracks_before = tracks_;
+  const std::optional<markers::TrackSummary> summary_before = track_summary_;
+  const markers::Corrections corrections_before = corrections_;
+  // A calibration file that could not be read comes back as it was.
+  std::optional<std::string> unread_before;
+  if (!before && fs::exists(project_.calibration)) {
+    std::ifstream in(project_.calibration, std::ios::binary);
+    unread_before = std::string(std::istreambuf_iterator<char>(in), {});
   }
-  // Tracks made with the previous calibration are gone, on disk too (or they would come back on
-  // the next open).
-  tracks_ = Clip();
-  track_summary_.reset();
+  pushEdit(
+      tr("Calibrate"),
+      [=, this] {
+        applyCalibration(before);
+        if (unread_before) {
+          std::ofstream out(project_.calibration, std::ios::binary | std::ios::trunc);
+          out << *unread_before;
+        }
+        expression_times_ms_ = times_before;
+        corrections_ = corrections_before;
+        applyTracks(tracks_before, summary_before);
+        emit expressionTimesChanged();
+        emit correctionsChanged();
+      },
+      [=, this] {
+        applyCalibration(calibration);
+        applyTracks(Clip(), std::nullopt);
+      });
+}
+
+// Writes (or, without one, removes) the calibration file and keeps the expression times it has.
+void StudioDocument::applyCalibration(const std::optional<markers::Calibration>& calibration) {
   std::error_code ignored;
-  fs::remove(tracksPath(), ignored);
-  invalidateDerived();
+  if (calibration) {
+    markers::writeCalibration(*calibration, project_.calibration);
+    for (markers::Expression e : markers::kExpressions) {
+      expression_times_ms_[static_cast<std::size_t>(e)] = calibration->at(e).time_ms;
+    }
+  } else {
+    fs::remove(project_.calibration, ignored);
+  }
+  calibration_ = calibration;
+  candidates_.reset();
   ++inputs_version_;
+  invalidateDerived();
   emit calibrationChanged();
+}
+
+// The tracks and their file (removed when empty).
+void StudioDocument::applyTracks(const Clip& tracks,
+                                 const std::optional<markers::TrackSummary>& summary) {
+  if (tracks.empty()) {
+    std::error_code ignored;
+    fs::remove(tracksPath(), ignored);
+  } else {
+    writeTracksCsv(tracks, tracksPath());
+  }
+  tracks_ = tracks;
+  track_summary_ = summary;
+  ++inputs_version_;
+  invalidateDerived();
   emit tracksChanged();
 }
 
@@ -281,21 +542,129 @@ fs::path StudioDocument::tracksPath() const {
 
 void StudioDocument::setTracks(const Clip& tracks, const markers::TrackSummary& summary) {
   pipeline::requireInsideProjectFolder(project_, tracksPath(), "tracks file");
-  writeTracksCsv(tracks, tracksPath());
-  tracks_ = tracks;
-  track_summary_ = summary;
-  ++inputs_version_;
-  invalidateDerived();
-  emit tracksChanged();
+  const Clip before = tracks_;
+  const std::optional<markers::TrackSummary> summary_before = track_summary_;
+  pushEdit(
+      tr("Track"), [=, this] { applyTracks(before, summary_before); },
+      [=, this] { applyTracks(tracks, summary); });
 }
 
 void StudioDocument::setTrackingSettings(const pipeline::TrackingSettings& settings) {
   markers::TrackerOptions check;
   throwIfInvalid(pipeline::applyTrackingSettings(settings, check), "tracking");
+  const pipeline::TrackingSettings before = project_.tracking;
+  pushEdit(
+      tr("Change the tracker settings"), [=, this] { applyTrackingSettings(before); },
+      [=, this] { applyTrackingSettings(settings); }, kMergeTracking);
+}
+
+void StudioDocument::applyTrackingSettings(const pipeline::TrackingSettings& settings) {
   project_.tracking = settings;
   ++inputs_version_;
-  setModified(true);
   emit trackingSettingsChanged();
+}
+
+fs::path StudioDocument::correctionsPath() const {
+  if (project_.sources.corrections) return *project_.sources.corrections;
+  return besideFolder(project_) / "corrections.csv";
+}
+
+std::vector<markers::Candidate> StudioDocument::candidatesAt(std::int64_t frame) {
+  if (!calibration_ || !has_project_) return {};
+  std::vector<markers::Candidate> found;
+  guarded([&] {
+    if (!candidates_) candidates_ = markers::videoCandidates(project_.sources.video, *calibration_);
+    if (auto frame_candidates = candidates_->at(frame)) found = frame_candidates->candidates;
+  });
+  return found;
+}
+
+Clip StudioDocument::retracked(const markers::Corrections& corrections,
+                               const std::vector<std::string>& markers) {
+  markers::Corrections subset;
+  for (const markers::Correction& c : corrections.items()) {
+    if (std::find(markers.begin(), markers.end(), c.marker) != markers.end()) subset.set(c);
+  }
+  Clip tracks = tracks_;
+  if (!candidates_) candidates_ = markers::videoCandidates(project_.sources.video, *calibration_);
+  const markers::TrackVideoOptions options = trackVideoOptions();
+  markers::RetrackOptions retrack;
+  retrack.tracker = options.tracker;
+  const markers::RetrackSummary summary =
+      markers::applyCorrections(tracks, *calibration_, subset, *candidates_, retrack);
+  if (!summary.unfit.empty()) throw InputError(summary.unfit.front());
+  if (options.fill_gaps) markers::fillGaps(tracks, options.gaps);
+  return tracks;
+}
+
+void StudioDocument::correct(const std::vector<markers::Correction>& fixes, const QString& what) {
+  if (fixes.empty()) return;
+  if (!calibration_ || tracks_.empty()) {
+    throw InputError("there are no tracks to correct yet; calibrate and track first");
+  }
+  markers::Corrections after = corrections_;
+  std::vector<std::string> touched;
+  for (const markers::Correction& fix : fixes) {
+    if (!calibration_->layout.find(fix.marker)) {
+      throw InputError("the layout has no marker '" + fix.marker + "'");
+    }
+    if (fix.frame < 0 || fix.frame >= static_cast<std::int64_t>(tracks_.size())) {
+      throw InputError("frame " + std::to_string(fix.frame) + " is beyond the tracks");
+    }
+    after.set(fix);
+    if (std::find(touched.begin(), touched.end(), fix.marker) == touched.end()) {
+      touched.push_back(fix.marker);
+    }
+  }
+  const Clip tracks_after = retracked(after, touched);
+  const markers::Corrections before = corrections_;
+  const Clip tracks_before = tracks_;
+  QString text = what;
+  if (text.isEmpty()) {
+    text = tr("Correct %1 on frame %2")
+               .arg(QString::fromStdString(fixes.front().marker))
+               .arg(fixes.front().frame);
+  }
+  pushEdit(
+      text, [=, this] { applyCorrectionState(before, tracks_before); },
+      [=, this] { applyCorrectionState(after, tracks_after); });
+}
+
+bool StudioDocument::removeCorrection(std::int64_t frame, const std::string& marker) {
+  if (corrections_.find(frame, marker) == nullptr) return false;
+  markers::Corrections after = corrections_;
+  after.remove(frame, marker);
+  // The tracker's own result comes back by re-tracking from the frame before, as it stands.
+  markers::Corrections with_start = after;
+  const std::vector<std::string> ids = trackMarkers(tracks_.channels());
+  const auto m = static_cast<std::size_t>(std::find(ids.begin(), ids.end(), marker) - ids.begin());
+  if (frame > 0 && m < ids.size() && after.find(frame - 1, marker) == nullptr) {
+    const Frame& previous = tracks_[static_cast<std::size_t>(frame - 1)];
+    if (markerState(previous, m) != ValueState::lost) {
+      with_start.set({frame - 1, marker, false, previous.values[m * 3], previous.values[m * 3 + 1]});
+    }
+  }
+  const Clip tracks_after = retracked(with_start, {marker});
+  const markers::Corrections before = corrections_;
+  const Clip tracks_before = tracks_;
+  pushEdit(
+      tr("Delete the correction of %1 on frame %2").arg(QString::fromStdString(marker)).arg(frame),
+      [=, this] { applyCorrectionState(before, tracks_before); },
+      [=, this] { applyCorrectionState(after, tracks_after); });
+  return true;
+}
+
+// Corrections change the tracks in memory; Save writes both (the corrections file and the
+// tracks).
+void StudioDocument::applyCorrectionState(const markers::Corrections& corrections,
+                                          const Clip& tracks) {
+  corrections_ = corrections;
+  corrections_edited_ = true;
+  tracks_ = tracks;
+  ++inputs_version_;
+  invalidateDerived();
+  emit correctionsChanged();
+  emit tracksChanged();
 }
 
 markers::TrackVideoOptions StudioDocument::trackVideoOptions() const {
@@ -305,10 +674,16 @@ markers::TrackVideoOptions StudioDocument::trackVideoOptions() const {
 }
 
 void StudioDocument::setFilterSettings(const pipeline::MarkerFilterSettings& settings) {
+  const pipeline::MarkerFilterSettings before = project_.filters;
+  pushEdit(
+      tr("Change the smoothing"), [=, this] { applyFilterSettings(before); },
+      [=, this] { applyFilterSettings(settings); }, kMergeSmoothing);
+}
+
+void StudioDocument::applyFilterSettings(const pipeline::MarkerFilterSettings& settings) {
   project_.filters = settings;
   invalidateDerived();
   ++inputs_version_;
-  setModified(true);
   emit filtersChanged();
 }
 
@@ -353,12 +728,21 @@ fs::path StudioDocument::rigPath() const {
 void StudioDocument::setBoneScale(const std::string& bone, glm::dvec2 scale) {
   rig::RigBone* found = rig_.find(bone);
   if (found == nullptr || found->scale == scale) return;
+  const glm::dvec2 before = found->scale;
+  pushEdit(
+      tr("Scale %1").arg(QString::fromStdString(bone)),
+      [=, this] { applyBoneScale(bone, before); }, [=, this] { applyBoneScale(bone, scale); },
+      kMergeBoneScale);
+}
+
+void StudioDocument::applyBoneScale(const std::string& bone, glm::dvec2 scale) {
+  rig::RigBone* found = rig_.find(bone);
+  if (found == nullptr) return;
   found->scale = scale;
   rig_modified_ = true;
   animated_.reset();
   animation_.reset();
   ++inputs_version_;
-  setModified(true);
   emit rigChanged();
 }
 
@@ -390,10 +774,18 @@ void StudioDocument::setTakes(const pipeline::CutList& cuts) {
   const std::string source = "the timeline's takes";
   if (!cuts.takes.empty()) cuts.validate(source);  // none: processing makes one take again
   cuts.checkWithin(std::max<std::int64_t>(video_info_.duration_ms, durationMs() + 1), source);
-  project_.inline_cuts = cuts;
-  project_.cut_list_file.reset();
+  const pipeline::CutList before = project_.inline_cuts;
+  const std::optional<fs::path> file_before = project_.cut_list_file;
+  pushEdit(
+      tr("Edit the takes"), [=, this] { applyTakes(before, file_before); },
+      [=, this] { applyTakes(cuts, std::nullopt); });
+}
+
+void StudioDocument::applyTakes(const pipeline::CutList& inline_cuts,
+                                const std::optional<fs::path>& cut_list_file) {
+  project_.inline_cuts = inline_cuts;
+  project_.cut_list_file = cut_list_file;
   ++inputs_version_;
-  setModified(true);
   emit takesChanged();
 }
 
@@ -403,14 +795,31 @@ void StudioDocument::setOutputFolder(const fs::path& folder) {
   setModified(true);
 }
 
+const std::vector<SuspectSpan>& StudioDocument::suspects() {
+  if (!suspects_) {
+    suspects_ = std::vector<SuspectSpan>{};
+    guarded([&] { suspects_ = findSuspects(tracks_, calibration_ ? &*calibration_ : nullptr); });
+  }
+  return *suspects_;
+}
+
 void StudioDocument::invalidateDerived() {
   problem_.clear();
+  suspects_.reset();
   smoothed_.reset();
   animated_.reset();
   animation_.reset();
 }
 
+// Unsaved apart from the stack (a new project; a rig path saved) or, else, the stack's clean state.
 void StudioDocument::setModified(bool modified) {
+  unsaved_ = modified;
+  if (!modified) undo_->setClean();
+  updateModified();
+}
+
+void StudioDocument::updateModified() {
+  const bool modified = unsaved_ || !undo_->isClean();
   if (modified_ == modified) return;
   modified_ = modified;
   emit modifiedChanged(modified_);

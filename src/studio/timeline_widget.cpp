@@ -88,6 +88,12 @@ void TimelineWidget::setDocument(StudioDocument* document) {
 
 void TimelineWidget::updateSpans() {
   spans_.clear();
+  suspect_spans_.clear();
+  for (const SuspectSpan& s : document_->suspects()) {
+    if (s.reason == SuspectReason::jump || s.reason == SuspectReason::neighbours) {
+      suspect_spans_.push_back({s.start_ms, s.end_ms, false});
+    }
+  }
   for (const StateSpan& span : anyMarkerStateSpans(document_->tracks())) {
     spans_.push_back({span.start_ms, span.end_ms, span.state != ValueState::interpolated});
   }
@@ -249,6 +255,14 @@ void TimelineWidget::paintEvent(QPaintEvent*) {
     if (x1 < b.left() || x0 > b.right()) continue;
     painter.fillRect(QRectF(x0, b.top(), x1 - x0, b.height()).intersected(b),
                      s.lost ? QColor(200, 55, 55, 170) : QColor(230, 150, 40, 150));
+  }
+  // Suspects (the lost and filled ones are the spans above already).
+  for (const TimelineSpan& s : suspect_spans_) {
+    const double x0 = xAtTime(s.start_ms);
+    const double x1 = std::max(x0 + 3.0, xAtTime(s.end_ms));
+    if (x1 < b.left() || x0 > b.right()) continue;
+    painter.fillRect(QRectF(x0, b.bottom() - 4.0, x1 - x0, 4.0).intersected(b),
+                     QColor(170, 90, 240, 220));
   }
   if (!envelope_.empty()) {
     const double mid = b.center().y();

@@ -1,12 +1,17 @@
 #include "ilme/studio/track_pane.hpp"
 
 #include <QHeaderView>
+#include <QInputDialog>
+#include <QMenu>
 #include <QLabel>
+#include <QListWidget>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QTableView>
 #include <QToolButton>
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "ilme/markers/calibrate_video.hpp"
@@ -66,6 +71,8 @@ TrackPane::TrackPane(QWidget* parent)
   settings_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
   settings_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
   connect(settings_model_, &TrackerSettingsModel::message, this, &TrackPane::message);
+  view_->setMarksDraggable(true);
+  suspect_list_ = ui_->suspectList;
 }
 
 TrackPane::~TrackPane() = default;
@@ -77,6 +84,11 @@ void TrackPane::setDocument(StudioDocument* document) {
   connect(cancel_, &QPushButton::clicked, this, &TrackPane::cancel);
   connect(next_span_, &QPushButton::clicked, this, &TrackPane::goToNextSpan);
   connect(previous_span_, &QPushButton::clicked, this, &TrackPane::goToPreviousSpan);
+  connect(ui_->nextSuspect, &QPushButton::clicked, this, &TrackPane::goToNextSuspect);
+  connect(ui_->previousSuspect, &QPushButton::clicked, this, &TrackPane::goToPreviousSuspect);
+  connect(suspect_list_, &QListWidget::itemClicked, this, [this](QListWidgetItem* item) {
+    document_->setTimeMs(item->data(Qt::UserRole).toLongLong());
+  });
   connect(job_, &BackgroundJob::progress, this,
           [this](qint64 done, qint64 total, const QString& label) {
             if (total > 0) progress_->setValue(static_cast<int>(done * 1000 / total));
@@ -96,6 +108,17 @@ void TrackPane::setDocument(StudioDocument* document) {
             }
           });
   connect(document_, &StudioDocument::timeChanged, this, &TrackPane::showFrame);
+  connect(view_, &FrameView::markDragged, this,
+          [this](std::size_t mark, double x, double y, Qt::KeyboardModifiers modifiers) {
+            const std::string marker = markerOfMark(mark);
+            if (marker.empty() || !correctAtCursor(marker, x, y, !(modifiers & Qt::ShiftModifier))) {
+              showFrame();  // the mark goes back
+            }
+          });
+  connect(view_, &FrameView::contextMenuAt, this,
+          [this](std::optional<std::size_t> mark, double, double, QPoint global) {
+            if (mark) showMarkerMenu(markerOfMark(*mark), global);
+          });
   connect(document_, &StudioDocument::projectChanged, this, [this] {
     job_->cancel();  // a result for the previous project must not land in this one
     showSummary();
@@ -155,6 +178,91 @@ bool TrackPane::track() {
 
 void TrackPane::cancel() { job_->cancel(); }
 
+std::string TrackPane::markerOfMark(std::size_t mark) const {
+  const std::vector<std::string> markers = trackMarkers(document_->tracks().channels());
+  return mark < markers.size() ? markers[mark] : std::string();
+}
+
+bool TrackPane::correctAtCursor(const std::string& marker, double x_px, double y_px, bool snap) {
+  if (!document_->hasTracks()) return false;
+  const auto frame = static_cast<std::int64_t>(document_->frameIndexAt(document_->timeMs()));
+  if (snap) {
+    double best = kSnapPx;
+    for (const markers::Candidate& blob : document_->candidatesAt(frame)) {
+      const double distance = std::hypot(blob.x - x_px, blob.y - y_px);
+      if (distance <= best) {
+        best = distance;
+        x_px = blob.x;
+        y_px = blob.y;
+      }
+    }
+  }
+  try {
+    document_->correct({{frame, marker, false, x_px, y_px}});
+  } catch (const std::exception& error) {
+    emit message(tr("Cannot correct %1: %2")
+                     .arg(QString::fromStdString(marker), QString::fromStdString(error.what())));
+    return false;
+  }
+  emit message(tr("%1 corrected on frame %2 and re-tracked (Ctrl+Z undoes)")
+                   .arg(QString::fromStdString(marker))
+                   .arg(frame));
+  return true;
+}
+
+bool TrackPane::hideFromCursor(const std::string& marker, int frames) {
+  if (!document_->hasTracks() || frames < 1) return false;
+  const auto first = static_cast<std::int64_t>(document_->frameIndexAt(document_->timeMs()));
+  const auto end =
+      std::min<std::int64_t>(first + frames, static_cast<std::int64_t>(document_->tracks().size()));
+  std::vector<markers::Correction> fixes;
+  for (std::int64_t f = first; f < end; ++f) fixes.push_back({f, marker, true, 0.0, 0.0});
+  try {
+    document_->correct(fixes, end - first == 1
+                                  ? tr("Hide %1 on frame %2").arg(QString::fromStdString(marker)).arg(first)
+                                  : tr("Hide %1 on frames %2 to %3")
+                                        .arg(QString::fromStdString(marker))
+                                        .arg(first)
+                                        .arg(end - 1));
+  } catch (const std::exception& error) {
+    emit message(tr("Cannot hide %1: %2")
+                     .arg(QString::fromStdString(marker), QString::fromStdString(error.what())));
+    return false;
+  }
+  return true;
+}
+
+bool TrackPane::deleteCorrectionAtCursor(const std::string& marker) {
+  const auto frame = static_cast<std::int64_t>(document_->frameIndexAt(document_->timeMs()));
+  try {
+    if (document_->removeCorrection(frame, marker)) return true;
+  } catch (const std::exception& error) {
+    emit message(QString::fromStdString(error.what()));
+    return false;
+  }
+  emit message(tr("%1 has no correction on this frame").arg(QString::fromStdString(marker)));
+  return false;
+}
+
+void TrackPane::showMarkerMenu(const std::string& marker, QPoint global) {
+  if (marker.empty()) return;
+  const QString name = QString::fromStdString(marker);
+  const auto frame = static_cast<std::int64_t>(document_->frameIndexAt(document_->timeMs()));
+  QMenu menu(this);
+  menu.addAction(tr("%1 hidden on this frame").arg(name),
+                 [this, marker] { hideFromCursor(marker, 1); });
+  menu.addAction(tr("%1 hidden on the next frames…").arg(name), [this, marker, name] {
+    bool ok = false;
+    const int frames = QInputDialog::getInt(this, tr("Hide %1").arg(name),
+                                            tr("Frames from this one:"), 10, 1, 100000, 1, &ok);
+    if (ok) hideFromCursor(marker, frames);
+  });
+  QAction* remove = menu.addAction(tr("Delete the correction of %1 here").arg(name),
+                                   [this, marker] { deleteCorrectionAtCursor(marker); });
+  remove->setEnabled(document_->corrections().find(frame, marker) != nullptr);
+  menu.exec(global);
+}
+
 // Span to span: the start of the next (previous) stretch after (before) the cursor.
 bool TrackPane::goToNextSpan() {
   if (auto span = nextSpan(anyMarkerStateSpans(document_->tracks()), document_->timeMs())) {
@@ -163,6 +271,66 @@ bool TrackPane::goToNextSpan() {
   }
   emit message(tr("No lost or filled-in stretch after the cursor"));
   return false;
+}
+
+bool TrackPane::goToNextSuspect() {
+  for (const SuspectSpan& s : document_->suspects()) {
+    if (s.start_ms > document_->timeMs()) {
+      document_->setTimeMs(s.start_ms);
+      return true;
+    }
+  }
+  emit message(tr("Nothing more to review after the cursor"));
+  return false;
+}
+
+bool TrackPane::goToPreviousSuspect() {
+  const std::vector<SuspectSpan>& suspects = document_->suspects();
+  for (auto s = suspects.rbegin(); s != suspects.rend(); ++s) {
+    if (s->start_ms < document_->timeMs()) {
+      document_->setTimeMs(s->start_ms);
+      return true;
+    }
+  }
+  emit message(tr("Nothing to review before the cursor"));
+  return false;
+}
+
+QString TrackPane::suspectCountsText() const { return ui_->suspectCounts->text(); }
+
+void TrackPane::showSuspects() {
+  suspect_list_->clear();
+  const std::vector<SuspectSpan>& suspects = document_->suspects();
+  const std::vector<std::string> markers = trackMarkers(document_->tracks().channels());
+  std::vector<std::pair<int, std::string>> counts;
+  for (std::size_t m = 0; m < markers.size(); ++m) {
+    const auto n = std::count_if(suspects.begin(), suspects.end(),
+                                 [m](const SuspectSpan& s) { return s.marker == m; });
+    if (n > 0) counts.push_back({static_cast<int>(n), markers[m]});
+  }
+  std::stable_sort(counts.begin(), counts.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  QStringList per_marker;
+  for (const auto& [n, marker] : counts) {
+    per_marker << QString("%1 %2").arg(QString::fromStdString(marker)).arg(n);
+  }
+  ui_->suspectCounts->setText(
+      suspects.empty() ? (document_->hasTracks() ? tr("Nothing to review.") : QString())
+                       : tr("%1 to review: %2").arg(suspects.size()).arg(per_marker.join(", ")));
+  for (const SuspectSpan& s : suspects) {
+    const QString marker =
+        s.marker < markers.size() ? QString::fromStdString(markers[s.marker]) : QString();
+    const QString when = s.first_frame == s.last_frame
+                             ? tr("frame %1").arg(s.first_frame)
+                             : tr("frames %1–%2").arg(s.first_frame).arg(s.last_frame);
+    auto* item = new QListWidgetItem(QString("%1 s  %2, %3: %4")
+                                         .arg(static_cast<double>(s.start_ms) / 1000.0, 0, 'f', 2)
+                                         .arg(marker, when, describeSuspect(s.reason)));
+    item->setData(Qt::UserRole, QVariant::fromValue<qlonglong>(s.start_ms));
+    suspect_list_->addItem(item);
+  }
+  ui_->nextSuspect->setEnabled(!suspects.empty());
+  ui_->previousSuspect->setEnabled(!suspects.empty());
 }
 
 bool TrackPane::goToPreviousSpan() {
@@ -176,6 +344,7 @@ bool TrackPane::goToPreviousSpan() {
 
 void TrackPane::showSummary() {
   updateButtons();
+  showSuspects();
   counts_ = {};
   const Clip& tracks = document_->tracks();
   counts_model_->setCounts({}, {});
@@ -243,6 +412,9 @@ void TrackPane::showFrame() {
         mark.y = frame.values[m * 3 + 1];
         mark.radius_px = 6.0;
         mark.colour = stateColour(markerState(frame, m));
+        if (document_->corrections().find(static_cast<std::int64_t>(*index), markers[m])) {
+          mark.colour = QColor(90, 190, 255);  // corrected by hand
+        }
         mark.label = QString::fromStdString(markers[m]);
         marks.push_back(mark);
       }

@@ -39,6 +39,13 @@ class FrameView : public QWidget {
   void setPlaceholder(const QString& text);
 
   void setZoomable(bool zoomable) { zoomable_ = zoomable; }
+  // When on, a left drag moves a mark (markDragged on release) and a right click without a drag
+  // asks for a menu (contextMenuAt). The Track pane's correction editing.
+  void setMarksDraggable(bool draggable) { draggable_ = draggable; }
+  // The mark under a widget position (within its radius, at least 8 screen pixels), or nullopt.
+  std::optional<std::size_t> markAt(const QPointF& widget_position) const;
+  // Where a frame pixel is drawn, widget coordinates.
+  QPointF widgetPositionOf(double x_px, double y_px) const;
   // 1 = the whole frame fits; up to 16.
   double zoom() const { return zoom_; }
   void setZoom(double zoom, std::optional<QPointF> anchor_widget = std::nullopt);
@@ -53,6 +60,10 @@ class FrameView : public QWidget {
  signals:
   // A double-click on the image, in frame pixels (the calibration's "give a marker by hand").
   void doubleClicked(double x_px, double y_px);
+  // A mark dragged to a new place (frame pixels); the modifiers held at the release.
+  void markDragged(std::size_t mark, double x_px, double y_px, Qt::KeyboardModifiers modifiers);
+  // A right click at this frame pixel, on `mark` (nullopt: on none); `global` for a QMenu.
+  void contextMenuAt(std::optional<std::size_t> mark, double x_px, double y_px, QPoint global);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
@@ -73,6 +84,9 @@ class FrameView : public QWidget {
   double zoom_ = 1.0;
   QPointF centre_px_;  // the frame pixel at the view's centre when zoomed
   std::optional<QPointF> pan_from_;
+  bool draggable_ = false;
+  std::optional<std::size_t> dragging_;  // the mark a left drag moves
+  QPointF right_press_;                  // where a right press began (a click, or a pan)
 };
 
 }  // namespace ilme::studio

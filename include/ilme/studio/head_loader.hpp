@@ -6,6 +6,7 @@
 
 #include <QObject>
 #include <QString>
+#include <QStringList>
 
 namespace ilme::studio {
 
@@ -18,16 +19,24 @@ class HeadLoader : public QObject {
   explicit HeadLoader(StudioDocument* document, QObject* parent = nullptr);
 
   BackgroundJob* job() const { return job_; }
+  // The head line of the last estimate ("Head from the sensors: ...") and, under it, the
+  // summary's cautions (sensors::HeadSummary::cautions(): spans where the accelerometer or the
+  // magnetometer was ignored), one plain sentence each; empty before an estimate.
+  const QString& statusText() const { return status_; }
+  const QStringList& cautions() const { return cautions_; }
 
  signals:
   void message(const QString& text);  // what was estimated, for the status bar
   void failed(const QString& text);   // why not, naming the file and what to do
+  void cautionsChanged(const QStringList& cautions);
 
  private:
   void estimate();
 
   StudioDocument* document_;
   BackgroundJob* job_;
+  QString status_;
+  QStringList cautions_;
   bool again_ = false;  // the inputs changed while a job ran: estimate again when it ends
 };
 

@@ -27,6 +27,7 @@ class QMenu;
 class QProgressBar;
 class QPushButton;
 class QTabWidget;
+class QUndoView;
 
 namespace Ui {
 class MainWindow;
@@ -60,6 +61,10 @@ class MainWindow : public QMainWindow {
   TimelineWidget* timeline() const { return timeline_; }
   BackgroundJob* processJob() const { return process_job_; }
   HeadLoader* headLoader() const { return head_; }
+  QLabel* headCautions() const { return head_cautions_; }
+  QAction* undoAction() const { return undo_action_; }
+  QAction* redoAction() const { return redo_action_; }
+  QUndoView* historyView() const { return history_; }
 
   // The File menu's actions without their dialogs; each shows what went wrong (naming the file
   // and what to do) and returns false on failure.
@@ -90,6 +95,9 @@ class MainWindow : public QMainWindow {
   // Asked when unsaved changes would be lost (close, open, new): Save, Discard or Cancel. Tests
   // replace it; the default shows a question box.
   void setUnsavedChangesPrompt(std::function<QMessageBox::StandardButton()> prompt);
+  // Asked after opening a project whose recovery file is newer than it: Yes restores the unsaved
+  // edits, No removes the recovery files. Tests replace it; the default is a question box.
+  void setRecoveryPrompt(std::function<QMessageBox::StandardButton(const QString&)> prompt);
   // Asks (if modified) and saves when told to; false when the user cancelled.
   bool maybeSave();
   // The last error shown to the user (tests read it; the user sees a message box).
@@ -100,6 +108,8 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildMenus();
+  void buildEditMenu();
+  void offerRecovery();
   void wireTimeline();
   void showShortcuts();
   void showAbout();
@@ -125,6 +135,7 @@ class MainWindow : public QMainWindow {
   HeadLoader* head_ = nullptr;
   TimelineWidget* timeline_ = nullptr;
   QLabel* time_label_ = nullptr;
+  QLabel* head_cautions_ = nullptr;  // the head summary's cautions, in the status bar
   QMenu* recent_menu_ = nullptr;
   BackgroundJob* process_job_ = nullptr;
   QProgressBar* process_progress_ = nullptr;
@@ -132,11 +143,15 @@ class MainWindow : public QMainWindow {
   std::function<QMessageBox::StandardButton()> prompt_;
   QString last_error_;
   QAction* export_action_ = nullptr;
+  QAction* undo_action_ = nullptr;
+  QAction* redo_action_ = nullptr;
+  QUndoView* history_ = nullptr;
   std::filesystem::path animation_file_;  // written by the last Process all takes
   std::uint64_t processed_version_ = 0;   // the document's inputsVersion() it was made at
   QString stale_on_open_;                 // why a file found on open is older than its inputs
   std::function<QMessageBox::StandardButton(const QString&)> stale_prompt_;
   std::function<QString()> output_prompt_;
+  std::function<QMessageBox::StandardButton(const QString&)> recovery_prompt_;
   std::function<void()> after_process_;  // what to do when processing succeeded (export)
 };
 

@@ -12,11 +12,18 @@
 // Files beside the project (or beside the video while the project is unsaved): the calibration
 // (the project's `calibration` path, default calibration.json), the tracks the studio made
 // (tracks.csv beside the calibration, reloaded on open) and the rig when it was edited
-// (rig.json, unless the project names one).
+// (rig.json, unless the project names one), and the corrections (corrections.csv, listed in the
+// project as `sources.corrections`).
+//
+// Undo: every edit goes through the document's QUndoStack (undoStack()) as one command: the
+// expression times, hand-placed markers, threshold, calibration and tracks, tracker settings,
+// smoothing, bone scales, takes and corrections. isModified() follows the stack's clean state
+// (set clean on save), or is true for a project not yet saved at all.
 #pragma once
 
 #include <QImage>
 #include <QObject>
+#include <functional>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -26,6 +33,7 @@
 
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/calibration.hpp"
+#include "ilme/markers/corrections.hpp"
 #include "ilme/markers/detector.hpp"
 #include "ilme/markers/tracker.hpp"
 #include "ilme/media/video_source.hpp"
@@ -34,6 +42,9 @@
 #include "ilme/pipeline/project.hpp"
 #include "ilme/rig/rig_profile.hpp"
 #include "ilme/runtime/animation.hpp"
+#include "ilme/studio/suspects.hpp"
+
+class QUndoStack;
 
 namespace ilme::studio {
 
@@ -71,6 +82,23 @@ class StudioDocument : public QObject {
   bool isModified() const { return modified_; }
   // "shoot one" or the video's name; for the window title.
   QString displayName() const;
+  // Every edit, undoable; cleared when a project is opened, made or closed.
+  QUndoStack* undoStack() const { return undo_; }
+
+  // --- recovery (nothing lost) ---
+  // While a saved project has unsaved edits, the document writes them every 30 s and after every
+  // edit (undo and redo included) to a recovery project beside it (.NAME.recovery.json, with its
+  // corrections in .NAME.recovery-corrections.csv and an edited rig in .NAME.recovery-rig.json;
+  // each written atomically). Save and close remove them. After a crash or kill, open() finds
+  // them: hasNewerRecovery(file) says whether one is newer than the project file, and
+  // restoreRecovery() loads it over the opened project (modified, with the corrections re-applied
+  // to the tracks). The expression times, hand markers and threshold are kept with the
+  // calibration, not the project, and are not recovered.
+  static std::filesystem::path recoveryPath(const std::filesystem::path& project_file);
+  static bool hasNewerRecovery(const std::filesystem::path& project_file);
+  void writeRecovery();   // now; nothing without a file or without unsaved edits
+  void restoreRecovery();  // precondition: hasFile(); throws InputError for a damaged one
+  void discardRecovery();  // removes the recovery files of the current project
 
   // --- the video ---
   const media::VideoInfo& videoInfo() const { return video_info_; }
@@ -115,6 +143,30 @@ class StudioDocument : public QObject {
   const pipeline::TrackingSettings& trackingSettings() const { return project_.tracking; }
   void setTrackingSettings(const pipeline::TrackingSettings& settings);
   markers::TrackVideoOptions trackVideoOptions() const;
+
+  // --- corrections (markers/corrections.hpp) ---
+  const markers::Corrections& corrections() const { return corrections_; }
+  // Sets these marker-frames (a position, or hidden) as one undoable step named `what` and
+  // re-tracks each corrected marker from them at once (applyCorrections, then gap filling as the
+  // tracker settings say), so tracks, plots and preview follow. Throws InputError without tracks
+  // or calibration, or for a marker the layout lacks or a frame beyond the tracks.
+  void correct(const std::vector<markers::Correction>& fixes, const QString& what = {});
+  // Removes the correction of that marker-frame (undoable) and re-tracks the marker from the frame
+  // before it, so the tracker's own result comes back there; false when there was none.
+  bool removeCorrection(std::int64_t frame, const std::string& marker);
+  // Where Save writes the corrections: the project's `sources.corrections`, else corrections.csv
+  // beside the project.
+  std::filesystem::path correctionsPath() const;
+  // Why the project's corrections file could not be read (file and line), empty when it could;
+  // such a file is left as it is (Save does not overwrite it until a correction is made).
+  const QString& correctionsProblem() const { return corrections_problem_; }
+  // The detected blobs of a video frame (display order), for snapping a dragged marker; empty
+  // when the frame cannot be decoded.
+  std::vector<markers::Candidate> candidatesAt(std::int64_t frame);
+
+  // The review list (suspects.hpp) of the current tracks, sorted by time; recomputed when they
+  // change.
+  const std::vector<SuspectSpan>& suspects();
 
   // --- filters (the project's marker smoothing) ---
   const pipeline::MarkerFilterSettings& filterSettings() const { return project_.filters; }
@@ -174,9 +226,26 @@ class StudioDocument : public QObject {
   void headChanged();     // head rotation: bones changed
   void problem(const QString& text);
   void takesChanged();  // the cut list
+  void correctionsChanged();
 
  private:
   void setModified(bool modified);
+  void updateModified();
+  void autosave();
+  // Pushes one undoable edit: `redo` runs now and on redo, `undo` on undo. Consecutive edits with
+  // the same merge_id (>= 0) within a second become one step (a dragged slider).
+  void pushEdit(const QString& text, std::function<void()> undo, std::function<void()> redo,
+                int merge_id = -1);
+  void applyTracks(const Clip& tracks, const std::optional<markers::TrackSummary>& summary);
+  void applyCalibration(const std::optional<markers::Calibration>& calibration);
+  void applyTrackingSettings(const pipeline::TrackingSettings& settings);
+  void applyFilterSettings(const pipeline::MarkerFilterSettings& settings);
+  void applyBoneScale(const std::string& bone, glm::dvec2 scale);
+  void applyTakes(const pipeline::CutList& inline_cuts,
+                  const std::optional<std::filesystem::path>& cut_list_file);
+  void applyCorrectionState(const markers::Corrections& corrections, const Clip& tracks);
+  // The tracks with `corrections` (those of `markers` only) applied to the current tracks.
+  Clip retracked(const markers::Corrections& corrections, const std::vector<std::string>& markers);
   void load(pipeline::Project project, bool modified);
   std::string loadBesideFiles();  // the problem with them, empty when none
   void loadRig();
@@ -188,6 +257,13 @@ class StudioDocument : public QObject {
   pipeline::Project project_;
   bool has_project_ = false;
   bool modified_ = false;
+  bool unsaved_ = false;  // modified apart from the undo stack (a new project, a saved rig path)
+  QUndoStack* undo_ = nullptr;
+  QObject* autosave_timer_ = nullptr;  // a QTimer: the 30 s autosave
+  markers::Corrections corrections_;
+  bool corrections_edited_ = false;  // since open: Save writes them
+  QString corrections_problem_;
+  std::unique_ptr<markers::CandidateSource> candidates_;  // decoded on demand, for re-tracking
   bool rig_modified_ = false;
 
   std::unique_ptr<media::VideoSource> video_;
@@ -209,6 +285,7 @@ class StudioDocument : public QObject {
   // Derived, computed on demand.
   const pipeline::FaceAnimation& animated();  // empty clips without tracks and calibration
   std::optional<Clip> smoothed_;              // without a calibration
+  std::optional<std::vector<SuspectSpan>> suspects_;
   std::optional<pipeline::FaceAnimation> animated_;
   std::optional<runtime::Animation> animation_;
   QString problem_;

@@ -39,6 +39,9 @@ class TimelineWidget : public QWidget {
   void setDocument(StudioDocument* document);
 
   const std::vector<TimelineSpan>& spans() const { return spans_; }
+  // The review list's suspects (StudioDocument::suspects()), drawn as violet marks along the
+  // bottom of the bar (`lost` unused).
+  const std::vector<TimelineSpan>& suspectSpans() const { return suspect_spans_; }
   // The project's takes (pipeline::resolveCuts), drawn as named bands; empty when the project has
   // no cut list (processing then makes one take) or it cannot be read (the status bar says why
   // when the project is processed).
@@ -107,6 +110,7 @@ class TimelineWidget : public QWidget {
   StudioDocument* document_ = nullptr;
   BackgroundJob* audio_job_ = nullptr;
   std::vector<TimelineSpan> spans_;
+  std::vector<TimelineSpan> suspect_spans_;
   std::vector<pipeline::Take> takes_;
   std::vector<float> envelope_;
   bool audio_again_ = false;

@@ -2,15 +2,22 @@
 // with a progress bar and Cancel, with the project's calibration; then the summary (found, lost,
 // interpolated per marker) and the tracked positions at the cursor drawn over the frame. The
 // timeline shows the lost and interpolated spans.
+//
+// Correcting (markers/corrections.hpp): drag a marker to its true place on the frame (it snaps to
+// the nearest detected blob within kSnapPx unless Shift is held); right-click a marker for hidden
+// on this frame, hidden over the next frames, or delete its correction here. Each fix is one
+// undoable step of the document and re-tracks its span at once. Corrected markers are drawn blue.
 #pragma once
 
 #include <QWidget>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "ilme/model/track_states.hpp"
 
 class QLabel;
+class QListWidget;
 class QProgressBar;
 class QPushButton;
 class QTableView;
@@ -27,6 +34,9 @@ class MarkerCountsModel;
 class TrackerSettingsModel;
 class StudioDocument;
 
+// How far a dragged marker snaps to a detected blob (frame pixels).
+inline constexpr double kSnapPx = 12.0;
+
 class TrackPane : public QWidget {
   Q_OBJECT
  public:
@@ -42,6 +52,18 @@ class TrackPane : public QWidget {
   // (and a message) when there is none.
   bool goToNextSpan();
   bool goToPreviousSpan();
+  // The same over the review list (document suspects()): the next (previous) suspect starting
+  // after (before) the cursor; the buttons' shortcuts are Ctrl+. and Ctrl+,.
+  bool goToNextSuspect();
+  bool goToPreviousSuspect();
+  QListWidget* suspectList() const { return suspect_list_; }
+  // "12 to review: lip_lower 5, ..." (per marker, most first).
+  QString suspectCountsText() const;
+  // What a drag, and the right-click menu, do on the frame at the cursor; false (and a message)
+  // when they cannot (no tracks, a frame that cannot be corrected).
+  bool correctAtCursor(const std::string& marker, double x_px, double y_px, bool snap);
+  bool hideFromCursor(const std::string& marker, int frames);  // 1 = this frame only
+  bool deleteCorrectionAtCursor(const std::string& marker);
   BackgroundJob* job() const { return job_; }
   FrameView* frameView() const { return view_; }
   QString summaryText() const;
@@ -59,8 +81,11 @@ class TrackPane : public QWidget {
 
  private:
   void showFrame();
+  void showMarkerMenu(const std::string& marker, QPoint global);
+  std::string markerOfMark(std::size_t mark) const;
   void showSummary();
   void updateButtons();
+  void showSuspects();
 
   StudioDocument* document_ = nullptr;
   std::unique_ptr<Ui::TrackPane> ui_;
@@ -72,6 +97,7 @@ class TrackPane : public QWidget {
   QProgressBar* progress_ = nullptr;
   QLabel* summary_ = nullptr;
   QTableView* table_ = nullptr;
+  QListWidget* suspect_list_ = nullptr;
   QTableView* settings_ = nullptr;
   MarkerCountsModel* counts_model_ = nullptr;
   TrackerSettingsModel* settings_model_ = nullptr;

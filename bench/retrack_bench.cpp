@@ -1,0 +1,110 @@
+// Re-track speed after a correction (issue 14): the studio re-tracks a corrected marker at once,
+// so a 10 s span at 720p should take at most 0.5 s.
+//
+// Renders a 14 s synthetic capture at 1280x720, 30 fps (seed 1, cached under
+// /tmp/ilme-retrack-bench/), detects it once into a detections CSV, calibrates and tracks it,
+// then corrects one marker (the lower lip) 6 px off its track on frame 30 and re-tracks it over
+// 300 frames (10 s) with rejoining turned off, so the whole span is re-tracked:
+//   from the detections in memory (the studio after it tracked the clip, CandidateList), and
+//   from the video, decoding and detecting the span (videoCandidates, what the studio does on a
+//   project tracked earlier).
+// Also the usual case: the same correction with the default rejoin (1 px for 5 frames).
+//
+// Usage: retrack_bench [--fresh]
+#include <QFile>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "ilme/markers/calibrate_video.hpp"
+#include "ilme/markers/corrections.hpp"
+#include "ilme/markers/detect_video.hpp"
+#include "ilme/markers/detections_csv.hpp"
+#include "ilme/markers/tracker.hpp"
+#include "ilme/model/clip_csv.hpp"
+#include "ilme/synth/capture.hpp"
+
+namespace fs = std::filesystem;
+using namespace ilme;
+using namespace ilme::markers;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::array<std::int64_t, 3> calibrationTimes(const fs::path& capture_json) {
+  QFile file(QString::fromStdString(capture_json.string()));
+  if (!file.open(QIODevice::ReadOnly)) throw InputError(capture_json.string() + ": cannot read");
+  const QJsonObject cal =
+      QJsonDocument::fromJson(file.readAll()).object()["calibration"].toObject();
+  std::array<std::int64_t, 3> t{};
+  const char* names[3] = {"neutral", "min", "max"};
+  for (int i = 0; i < 3; ++i) {
+    t[i] = static_cast<std::int64_t>(cal[names[i]].toObject()["frame_time_ms"].toDouble());
+  }
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool fresh = argc > 1 && !std::strcmp(argv[1], "--fresh");
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  const fs::path dir = fs::temp_directory_path() / "ilme-retrack-bench";
+  const fs::path video = dir / "capture.mp4";
+  const fs::path detections = dir / "detections.csv";
+  if (fresh || !fs::exists(video) || !fs::exists(dir / "truth" / "capture.json")) {
+    synth::CaptureOptions capture;
+    capture.seed = 1;
+    capture.duration_s = 14.0;
+    capture.audio = false;
+    capture.sensors = false;
+    const double t0 = now();
+    const auto summary = synth::generateCapture(capture, dir);
+    std::printf("generated %s in %.1f s\n", summary.brief().c_str(), now() - t0);
+    fs::remove(detections);
+  }
+  if (!fs::exists(detections)) detectVideoToCsv(video, detections, DetectVideoOptions{});
+  CalibrateVideoOptions cal;
+  cal.layout = defaultMarkerLayout();
+  cal.times_ms = calibrationTimes(dir / "truth" / "capture.json");
+  const Calibration calibration = calibrateVideo(video, cal);
+  const std::vector<FrameCandidates> frames = readDetectionsCsv(detections);
+  const Clip tracks = trackFrames(calibration, frames, {}, Progress{}, nullptr);
+
+  const std::string marker = calibration.layout.find("lip_lower") ? "lip_lower"
+                                                                   : calibration.layout.ids()[0];
+  const std::size_t m = calibration.layout.indexOf(marker);
+  constexpr std::int64_t kFrame = 30;
+  constexpr std::int64_t kSpan = 300;  // 10 s at 30 fps
+  Corrections corrections;
+  corrections.set({kFrame, marker, false, tracks[kFrame].values[m * 3] + 6.0,
+                   tracks[kFrame].values[m * 3 + 1]});
+
+  RetrackOptions whole;
+  whole.rejoin_frames = 1000000;  // never rejoin: the whole span is re-tracked
+  whole.max_span = kSpan;
+  auto run = [&](const char* what, CandidateSource& source, const RetrackOptions& options) {
+    Clip copy = tracks;
+    const double t0 = now();
+    const RetrackSummary summary = applyCorrections(copy, calibration, corrections, source, options);
+    const double seconds = now() - t0;
+    std::printf("%-58s %6.3f s  (%s)\n", what, seconds, summary.brief().c_str());
+  };
+  std::printf("re-track after one correction, 1280x720 @ 30 fps, marker %s, frame %lld:\n",
+              marker.c_str(), static_cast<long long>(kFrame));
+  CandidateList list(frames);
+  run("10 s span, detections in memory (goal <= 0.5 s):", list, whole);
+  auto decoded = videoCandidates(video, calibration);
+  run("10 s span, decoding and detecting the video:", *decoded, whole);
+  CandidateList list_again(frames);
+  run("default rejoin (1 px for 5 frames), detections in memory:", list_again, RetrackOptions{});
+  auto decoded_again = videoCandidates(video, calibration);
+  run("default rejoin, decoding the video (the studio's drag):", *decoded_again, RetrackOptions{});
+  return 0;
+}
