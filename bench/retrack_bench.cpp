@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
   const std::vector<FrameCandidates> frames = readDetectionsCsv(detections);
   const Clip tracks = trackFrames(calibration, frames, {}, Progress{}, nullptr);
 
-  const std::string marker = calibration.layout.find("lip_lower") ? "lip_lower"
-                                                                   : calibration.layout.ids()[0];
+  const std::string marker =
+      calibration.layout.find("lip_lower") ? "lip_lower" : calibration.layout.ids()[0];
   const std::size_t m = calibration.layout.indexOf(marker);
   constexpr std::int64_t kFrame = 30;
   constexpr std::int64_t kSpan = 300;  // 10 s at 30 fps
@@ -92,9 +92,11 @@ int main(int argc, char** argv) {
   auto run = [&](const char* what, CandidateSource& source, const RetrackOptions& options) {
     Clip copy = tracks;
     const double t0 = now();
-    const RetrackSummary summary = applyCorrections(copy, calibration, corrections, source, options);
+    const RetrackSummary summary =
+        applyCorrections(copy, calibration, corrections, source, options);
     const double seconds = now() - t0;
-    std::printf("%-58s %6.3f s  (%s)\n", what, seconds, summary.brief().c_str());
+    std::printf("%-58s %6.3f s  (%lld frames re-tracked; %s)\n", what, seconds,
+                static_cast<long long>(summary.frames_retracked), summary.brief().c_str());
   };
   std::printf("re-track after one correction, 1280x720 @ 30 fps, marker %s, frame %lld:\n",
               marker.c_str(), static_cast<long long>(kFrame));

@@ -423,10 +423,10 @@ void MainWindow::offerRecovery() {
   const QString question =
       tr("The studio stopped on %1 with unsaved edits to this project. Restore them?").arg(when);
   const QMessageBox::StandardButton answer =
-      recovery_prompt_ ? recovery_prompt_(question)
-                       : QMessageBox::question(this, tr("Restore unsaved edits"), question,
-                                               QMessageBox::Yes | QMessageBox::No,
-                                               QMessageBox::Yes);
+      recovery_prompt_
+          ? recovery_prompt_(question)
+          : QMessageBox::question(this, tr("Restore unsaved edits"), question,
+                                  QMessageBox::Yes | QMessageBox::No, QMessageBox::Yes);
   if (answer != QMessageBox::Yes) {
     document_->discardRecovery();
     return;

@@ -90,8 +90,7 @@ void StudioDocument::guarded(Make make) {
   }
 }
 
-StudioDocument::StudioDocument(QObject* parent)
-    : QObject(parent), undo_(new QUndoStack(this)) {
+StudioDocument::StudioDocument(QObject* parent) : QObject(parent), undo_(new QUndoStack(this)) {
   connect(undo_, &QUndoStack::cleanChanged, this, [this] { updateModified(); });
   // Every edit, undone and redone ones too, is on disk at once; the timer catches the rest.
   connect(undo_, &QUndoStack::indexChanged, this, [this] { autosave(); });
@@ -242,9 +241,9 @@ std::string StudioDocument::loadBesideFiles() {
   // The corrections need the layout; a bad file is reported and left as it is on disk.
   try {
     if (project_.sources.corrections && calibration_) {
-      corrections_ = markers::readCorrectionsCsv(
-          *project_.sources.corrections, calibration_->layout,
-          static_cast<std::int64_t>(frame_times_ms_.size()));
+      corrections_ =
+          markers::readCorrectionsCsv(*project_.sources.corrections, calibration_->layout,
+                                      static_cast<std::int64_t>(frame_times_ms_.size()));
     }
   } catch (const std::exception& error) {
     corrections_ = markers::Corrections{};
@@ -423,8 +422,10 @@ void StudioDocument::setExpressionTimeMs(markers::Expression expression, std::in
     expression_times_ms_[i] = value;
     emit expressionTimesChanged();
   };
-  pushEdit(tr("Pick the %1 frame").arg(QString::fromStdString(std::string(markers::toString(expression)))),
-           [set, before] { set(before); }, [set, time_ms] { set(time_ms); });
+  pushEdit(
+      tr("Pick the %1 frame")
+          .arg(QString::fromStdString(std::string(markers::toString(expression)))),
+      [set, before] { set(before); }, [set, time_ms] { set(time_ms); });
 }
 
 void StudioDocument::setHandMarker(markers::Expression expression, const std::string& marker,
@@ -436,8 +437,9 @@ void StudioDocument::setHandMarker(markers::Expression expression, const std::st
     hand_ = value;
     emit handMarkersChanged();
   };
-  pushEdit(tr("Place %1 by hand").arg(QString::fromStdString(marker)),
-           [set, before] { set(before); }, [set, after] { set(after); });
+  pushEdit(
+      tr("Place %1 by hand").arg(QString::fromStdString(marker)), [set, before] { set(before); },
+      [set, after] { set(after); });
 }
 
 void StudioDocument::clearHandMarkers(markers::Expression expression) {
@@ -449,8 +451,9 @@ void StudioDocument::clearHandMarkers(markers::Expression expression) {
     hand_ = value;
     emit handMarkersChanged();
   };
-  pushEdit(tr("Clear the markers placed by hand"), [set, before] { set(before); },
-           [set, after] { set(after); });
+  pushEdit(
+      tr("Clear the markers placed by hand"), [set, before] { set(before); },
+      [set, after] { set(after); });
 }
 
 void StudioDocument::setDetectorOptions(const markers::DetectorOptions& options) {
@@ -460,8 +463,9 @@ void StudioDocument::setDetectorOptions(const markers::DetectorOptions& options)
     detector_ = value;
     emit detectorOptionsChanged();
   };
-  pushEdit(tr("Change the threshold"), [set, before] { set(before); },
-           [set, options] { set(options); }, kMergeThreshold);
+  pushEdit(
+      tr("Change the threshold"), [set, before] { set(before); }, [set, options] { set(options); },
+      kMergeThreshold);
 }
 
 void StudioDocument::setCalibration(const markers::Calibration& calibration) {
@@ -641,7 +645,8 @@ bool StudioDocument::removeCorrection(std::int64_t frame, const std::string& mar
   if (frame > 0 && m < ids.size() && after.find(frame - 1, marker) == nullptr) {
     const Frame& previous = tracks_[static_cast<std::size_t>(frame - 1)];
     if (markerState(previous, m) != ValueState::lost) {
-      with_start.set({frame - 1, marker, false, previous.values[m * 3], previous.values[m * 3 + 1]});
+      with_start.set(
+          {frame - 1, marker, false, previous.values[m * 3], previous.values[m * 3 + 1]});
     }
   }
   const Clip tracks_after = retracked(with_start, {marker});
@@ -730,9 +735,8 @@ void StudioDocument::setBoneScale(const std::string& bone, glm::dvec2 scale) {
   if (found == nullptr || found->scale == scale) return;
   const glm::dvec2 before = found->scale;
   pushEdit(
-      tr("Scale %1").arg(QString::fromStdString(bone)),
-      [=, this] { applyBoneScale(bone, before); }, [=, this] { applyBoneScale(bone, scale); },
-      kMergeBoneScale);
+      tr("Scale %1").arg(QString::fromStdString(bone)), [=, this] { applyBoneScale(bone, before); },
+      [=, this] { applyBoneScale(bone, scale); }, kMergeBoneScale);
 }
 
 void StudioDocument::applyBoneScale(const std::string& bone, glm::dvec2 scale) {

@@ -50,8 +50,8 @@ std::vector<Jump> jumpsOf(const Clip& tracks, std::size_t marker, std::size_t ma
       others.push_back(moveOf(tracks, f, n, ox, oy));
     }
     if (others.empty()) continue;
-    std::nth_element(others.begin(), others.begin() + static_cast<std::ptrdiff_t>(others.size() / 2),
-                     others.end());
+    std::nth_element(others.begin(),
+                     others.begin() + static_cast<std::ptrdiff_t>(others.size() / 2), others.end());
     if (move - others[others.size() / 2] > jump_px) jumps.push_back({f, dx, dy});
   }
   return jumps;
@@ -89,7 +89,8 @@ std::vector<SuspectSpan> findSuspects(const Clip& tracks, const markers::Calibra
   }
   if (calibration != nullptr && calibration->layout.size() == markers && markers >= 3) {
     // Each marker's two nearest neighbours at neutral, and the distance range the poses showed.
-    const std::vector<markers::Point2d> neutral = calibration->positions(markers::Expression::neutral);
+    const std::vector<markers::Point2d> neutral =
+        calibration->positions(markers::Expression::neutral);
     for (std::size_t m = 0; m < markers; ++m) {
       std::vector<std::size_t> order;
       for (std::size_t n = 0; n < markers; ++n) {

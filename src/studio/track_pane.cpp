@@ -2,9 +2,9 @@
 
 #include <QHeaderView>
 #include <QInputDialog>
-#include <QMenu>
 #include <QLabel>
 #include <QListWidget>
+#include <QMenu>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalBlocker>
@@ -108,13 +108,14 @@ void TrackPane::setDocument(StudioDocument* document) {
             }
           });
   connect(document_, &StudioDocument::timeChanged, this, &TrackPane::showFrame);
-  connect(view_, &FrameView::markDragged, this,
-          [this](std::size_t mark, double x, double y, Qt::KeyboardModifiers modifiers) {
-            const std::string marker = markerOfMark(mark);
-            if (marker.empty() || !correctAtCursor(marker, x, y, !(modifiers & Qt::ShiftModifier))) {
-              showFrame();  // the mark goes back
-            }
-          });
+  connect(
+      view_, &FrameView::markDragged, this,
+      [this](std::size_t mark, double x, double y, Qt::KeyboardModifiers modifiers) {
+        const std::string marker = markerOfMark(mark);
+        if (marker.empty() || !correctAtCursor(marker, x, y, !(modifiers & Qt::ShiftModifier))) {
+          showFrame();  // the mark goes back
+        }
+      });
   connect(view_, &FrameView::contextMenuAt, this,
           [this](std::optional<std::size_t> mark, double, double, QPoint global) {
             if (mark) showMarkerMenu(markerOfMark(*mark), global);
@@ -218,12 +219,13 @@ bool TrackPane::hideFromCursor(const std::string& marker, int frames) {
   std::vector<markers::Correction> fixes;
   for (std::int64_t f = first; f < end; ++f) fixes.push_back({f, marker, true, 0.0, 0.0});
   try {
-    document_->correct(fixes, end - first == 1
-                                  ? tr("Hide %1 on frame %2").arg(QString::fromStdString(marker)).arg(first)
-                                  : tr("Hide %1 on frames %2 to %3")
-                                        .arg(QString::fromStdString(marker))
-                                        .arg(first)
-                                        .arg(end - 1));
+    document_->correct(
+        fixes, end - first == 1
+                   ? tr("Hide %1 on frame %2").arg(QString::fromStdString(marker)).arg(first)
+                   : tr("Hide %1 on frames %2 to %3")
+                         .arg(QString::fromStdString(marker))
+                         .arg(first)
+                         .arg(end - 1));
   } catch (const std::exception& error) {
     emit message(tr("Cannot hide %1: %2")
                      .arg(QString::fromStdString(marker), QString::fromStdString(error.what())));

@@ -11,8 +11,8 @@
 #include <QTabWidget>
 #include <QTest>
 #include <QUndoStack>
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
 
@@ -35,8 +35,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kFrame = 40;   // a frame in the middle of the 90-frame capture
-constexpr std::size_t kMarker = 5;   // a lower-face marker of the layout
+constexpr std::size_t kFrame = 40;  // a frame in the middle of the 90-frame capture
+constexpr std::size_t kMarker = 5;  // a lower-face marker of the layout
 
 void mouse(QWidget* widget, QEvent::Type type, QPointF at, Qt::MouseButton button,
            Qt::MouseButtons held, Qt::KeyboardModifiers modifiers) {
@@ -99,7 +99,9 @@ void writeText(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-TEST_CASE("dragging a marker corrects the tracks and the plot; Ctrl+Z and Ctrl+Shift+Z undo and redo it") {
+TEST_CASE(
+    "dragging a marker corrects the tracks and the plot; Ctrl+Z and Ctrl+Shift+Z undo and redo "
+    "it") {
   ActiveStudio studio;
   studio::StudioDocument& doc = *studio.window.document();
   const std::string marker = studio.marker();
@@ -167,12 +169,12 @@ TEST_CASE("a marker dragged near a blob snaps onto it unless Shift is held") {
   }
   REQUIRE(std::hypot(own->x - tracked.x(), own->y - tracked.y()) < 2.0);
   REQUIRE(studio.window.trackPane()->correctAtCursor(studio.marker(), own->x + 4.0, own->y - 3.0,
-                                                      true));
+                                                     true));
   const QPointF snapped = markerAt(doc.tracks(), kFrame, kMarker);
   CHECK(snapped.x() == Approx(own->x).margin(1e-9));
   CHECK(snapped.y() == Approx(own->y).margin(1e-9));
   REQUIRE(studio.window.trackPane()->correctAtCursor(studio.marker(), own->x + 4.0, own->y - 3.0,
-                                                      false));
+                                                     false));
   CHECK(markerAt(doc.tracks(), kFrame, kMarker).x() == Approx(own->x + 4.0).margin(1e-9));
   CHECK(doc.corrections().size() == 1);  // the same marker-frame, replaced
 }
@@ -187,8 +189,8 @@ TEST_CASE("hiding a marker over a span takes it off those frames; undo brings th
   REQUIRE(studio.window.trackPane()->hideFromCursor(studio.marker(), 5));
   CHECK(doc.corrections().size() == 5);
   for (std::size_t f = kFrame; f < kFrame + 5; ++f) {
-    const markers::Correction* fix = doc.corrections().find(static_cast<std::int64_t>(f),
-                                                            studio.marker());
+    const markers::Correction* fix =
+        doc.corrections().find(static_cast<std::int64_t>(f), studio.marker());
     REQUIRE(fix != nullptr);
     CHECK(fix->hidden);
     // Hidden, then filled in as `ilme track --corrections` fills it: never observed.
@@ -206,7 +208,7 @@ TEST_CASE("deleting a correction gives the tracker's own result back there") {
   studio::StudioDocument& doc = *studio.window.document();
   const QPointF tracked = markerAt(doc.tracks(), kFrame, kMarker);
   REQUIRE(studio.window.trackPane()->correctAtCursor(studio.marker(), tracked.x() + 9.0,
-                                                      tracked.y(), false));
+                                                     tracked.y(), false));
   REQUIRE(studio.window.trackPane()->deleteCorrectionAtCursor(studio.marker()));
   CHECK(doc.corrections().empty());
   const QPointF back = markerAt(doc.tracks(), kFrame, kMarker);
@@ -250,16 +252,22 @@ TEST_CASE("every studio edit is one undo step and the modified mark follows the 
   }
   SECTION("tracker settings") {
     undoRedo([&] { return doc.trackingSettings(); },
-             [&] { doc.setTrackingSettings({{"max_area_ratio", 4.0}}); });
+             [&] {
+               doc.setTrackingSettings({{"max_area_ratio", 4.0}});
+             });
   }
   SECTION("takes") {
     undoRedo([&] { return doc.project().inline_cuts.takes.size(); },
-             [&] { doc.setTakes(pipeline::CutList{{{"a", 500, 1500}}}); });
+             [&] {
+               doc.setTakes(pipeline::CutList{{{"a", 500, 1500}}});
+             });
   }
   SECTION("rig scales") {
     const std::string bone = doc.rig().bones.front().bone;
     undoRedo([&] { return doc.rig().bones.front().scale; },
-             [&] { doc.setBoneScale(bone, {1.7, 0.6}); });
+             [&] {
+               doc.setBoneScale(bone, {1.7, 0.6});
+             });
   }
   SECTION("expression times") {
     undoRedo([&] { return doc.expressionTimesMs(); },
@@ -309,7 +317,8 @@ TEST_CASE("a bad corrections file is shown naming the file and line, and stays a
     INFO(reopened.lastError().toStdString());
     CHECK(reopened.lastError().contains(QString::fromStdString(file.string() + line)));
     CHECK(reopened.document()->corrections().empty());
-    CHECK(reopened.document()->correctionsProblem().contains(QString::fromStdString(file.string())));
+    CHECK(
+        reopened.document()->correctionsProblem().contains(QString::fromStdString(file.string())));
     // Saving the project (without new corrections) leaves the file as the user wrote it.
     REQUIRE(reopened.saveProjectAs(studio.capture.project));
     CHECK(test::readText(file) == text);
@@ -322,7 +331,7 @@ TEST_CASE("corrections are saved beside the project, listed in it, and come back
   studio::StudioDocument& doc = *studio.window.document();
   const QPointF tracked = markerAt(doc.tracks(), kFrame, kMarker);
   REQUIRE(studio.window.trackPane()->correctAtCursor(studio.marker(), tracked.x() + 5.0,
-                                                      tracked.y() + 1.0, false));
+                                                     tracked.y() + 1.0, false));
   REQUIRE(studio.window.saveProjectAs(studio.capture.project));
   const fs::path file = studio.capture.dir / "corrections.csv";
   CHECK(fs::exists(file));
@@ -349,13 +358,13 @@ TEST_CASE("after the studio is killed mid-edit, the next start restores the edit
   env.insert("QT_QPA_PLATFORM", "offscreen");
   env.insert("XDG_CONFIG_HOME", QString::fromStdString((studio.capture.dir / "config").string()));
   child.setProcessEnvironment(env);
-  child.start(ILME_BINARY, {"studio", QString::fromStdString(studio.capture.project.string()),
-                            "--test-correct",
-                            QString("%1,%2,%3,%4")
-                                .arg(kFrame)
-                                .arg(QString::fromStdString(marker))
-                                .arg(moved.x(), 0, 'g', 17)
-                                .arg(moved.y(), 0, 'g', 17)});
+  child.start(ILME_BINARY,
+              {"studio", QString::fromStdString(studio.capture.project.string()), "--test-correct",
+               QString("%1,%2,%3,%4")
+                   .arg(kFrame)
+                   .arg(QString::fromStdString(marker))
+                   .arg(moved.x(), 0, 'g', 17)
+                   .arg(moved.y(), 0, 'g', 17)});
   REQUIRE(child.waitForStarted(10000));
   QByteArray said;
   while (!said.contains("edited") && child.state() == QProcess::Running) {
@@ -453,7 +462,8 @@ TEST_CASE("the Track pane lists the suspects with a count per marker and steps t
   REQUIRE(here != suspects.end());
   CHECK(here->last_frame == kFrame + 2);
   CHECK(studio.window.trackPane()->suspectList()->count() == static_cast<int>(suspects.size()));
-  CHECK(studio.window.trackPane()->suspectCountsText().contains(QString::fromStdString(studio.marker())));
+  CHECK(studio.window.trackPane()->suspectCountsText().contains(
+      QString::fromStdString(studio.marker())));
   doc.setTimeMs(doc.frameTimesMs()[kFrame - 1]);
   REQUIRE(studio.window.trackPane()->goToNextSuspect());
   CHECK(doc.timeMs() >= doc.frameTimesMs()[kFrame - 1]);

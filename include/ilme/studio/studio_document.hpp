@@ -23,10 +23,10 @@
 
 #include <QImage>
 #include <QObject>
-#include <functional>
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -96,7 +96,7 @@ class StudioDocument : public QObject {
   // calibration, not the project, and are not recovered.
   static std::filesystem::path recoveryPath(const std::filesystem::path& project_file);
   static bool hasNewerRecovery(const std::filesystem::path& project_file);
-  void writeRecovery();   // now; nothing without a file or without unsaved edits
+  void writeRecovery();    // now; nothing without a file or without unsaved edits
   void restoreRecovery();  // precondition: hasFile(); throws InputError for a damaged one
   void discardRecovery();  // removes the recovery files of the current project
 
