@@ -13,6 +13,8 @@ packages=(
   libopencv-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
   libirrlicht-dev libglm-dev catch2 libgl-dev
+  # the animator's own character (src/character/import*.cpp): glTF / VRM and FBX / Collada
+  libtinygltf-dev libassimp-dev
   # zip exports of phone sensor apps (src/sensors/zip_archive.cpp)
   libzip-dev
   # headless running and testing: X server, media tools, Qt Multimedia's GStreamer backend

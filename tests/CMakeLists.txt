@@ -35,3 +35,10 @@ foreach(layer IN LISTS ILME_LAYERS ITEMS app)
     ilme_test(${layer} DEPS ${deps})
   endif()
 endforeach()
+
+# The export-onto-character tests read the written .glb back with tinygltf (an independent
+# reader).
+if(TARGET test_export)
+  find_package(TinyGLTF REQUIRED)
+  target_link_libraries(test_export PRIVATE TinyGLTF::TinyGLTF)
+endif()

@@ -1,6 +1,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "ilme/export/animation_export.hpp"
+#include "ilme/export/character_export.hpp"
 
 namespace ilme::app {
 
@@ -16,8 +17,33 @@ int runExport(const QStringList& args) {
   parser.addOption({"take", "the take to export", "NAME"});
   parser.addOption({"all", "export every take (glb and csv)"});
   parser.addOption({"skeleton-only", "glb: the skeleton and animations, no mesh"});
+  parser.addOption({"character",
+                    "glb: write the takes onto your own character (.glb, .gltf, .vrm, .fbx, .dae); "
+                    "its bones and ARKit morph targets bind automatically unless --rig has targets",
+                    "FILE"});
+  parser.addOption(
+      {"rig", "with --character: the rig profile (default assets/rigs/default.json)", "FILE"});
   if (auto done = parseArguments(parser, args)) return *done;
   return runGuarded("export", [&] {
+    if (parser.isSet("character")) {
+      exporter::CharacterExportRequest request;
+      request.animation = requirePositional(parser, 1, "ANIMATION")[0].toStdString();
+      request.character = optionPath(parser, "character");
+      if (parser.isSet("rig")) request.rig = optionPath(parser, "rig");
+      if (!parser.isSet("output")) throw UsageError{"-o FILE (the .glb to write) is required"};
+      request.output = optionPath(parser, "output");
+      if (optionString(parser, "format") != "glb") {
+        throw UsageError{"--character writes glb; leave out --format or give --format glb"};
+      }
+      if (parser.isSet("skeleton-only")) {
+        throw UsageError{"--skeleton-only does not apply with --character"};
+      }
+      if (parser.isSet("take")) request.take = optionString(parser, "take");
+      const exporter::CharacterExportSummary summary = exporter::exportOntoCharacter(request);
+      say(request.output.string() + ": " + summary.brief());
+      return kExitOk;
+    }
+    if (parser.isSet("rig")) throw UsageError{"--rig applies with --character only"};
     exporter::ExportRequest request;
     request.animation = requirePositional(parser, 1, "ANIMATION")[0].toStdString();
     const std::string format = optionString(parser, "format");

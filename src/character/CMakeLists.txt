@@ -1,4 +1,9 @@
 ilme_layer(character DEPS ilme_model ilme_runtime)
+# The animator's own character (import.hpp): glTF and VRM through tinygltf (it keeps more of the
+# file: extras, extensions, morph target names), FBX and Collada through assimp.
+find_package(TinyGLTF REQUIRED)
+find_package(assimp 5.2 REQUIRED)
+target_link_libraries(ilme_character PRIVATE TinyGLTF::TinyGLTF assimp::assimp)
 
 # The default head as a .b3d (for Irrlicht and other engines), generated from code at build time
 # into the build folder's assets (installed with them), so the repository holds no binary of

@@ -1,5 +1,6 @@
 #include "ilme/character/character.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <sstream>
@@ -61,7 +62,8 @@ std::vector<glm::dmat4> posedModelFromBone(const Skeleton& skeleton, const Pose&
       translation += pose.bones[i].translation_m;
       rotation = rotation * glm::normalize(pose.bones[i].rotation);
     }
-    const glm::dmat4 local = localMatrix(translation, rotation);
+    glm::dmat4 local = localMatrix(translation, rotation);
+    if (bone.rest_scale != glm::dvec3(1.0)) local = glm::scale(local, bone.rest_scale);
     out[i] = bone.parent < 0 ? local : out[static_cast<std::size_t>(bone.parent)] * local;
   }
   return out;
@@ -77,6 +79,16 @@ std::size_t Character::triangleCount() const {
   std::size_t n = 0;
   for (const Part& part : parts) n += part.triangles.size();
   return n;
+}
+
+std::vector<std::string> Character::morphNames() const {
+  std::vector<std::string> names;
+  for (const Part& part : parts) {
+    for (const MorphTarget& m : part.morphs) {
+      if (std::find(names.begin(), names.end(), m.name) == names.end()) names.push_back(m.name);
+    }
+  }
+  return names;
 }
 
 Status Character::validate() const {
@@ -120,6 +132,14 @@ Status Character::validate() const {
                                " has a normal that is not unit length");
       }
     }
+    for (const MorphTarget& m : part.morphs) {
+      if (m.position_deltas_m.size() != part.vertices.size() ||
+          (!m.normal_deltas.empty() && m.normal_deltas.size() != part.vertices.size())) {
+        return Status::invalid("part '" + part.name + "' morph target '" + m.name + "' has " +
+                               std::to_string(m.position_deltas_m.size()) + " offsets for " +
+                               std::to_string(part.vertices.size()) + " vertices");
+      }
+    }
     for (const auto& triangle : part.triangles) {
       for (std::uint32_t index : triangle) {
         if (index >= part.vertices.size()) {
@@ -150,6 +170,21 @@ std::vector<glm::vec3> skinPositions(const Character& character, std::size_t par
       sum += static_cast<double>(vertex.weights[k]) * (skin[vertex.joints[k]] * p);
     }
     out.emplace_back(glm::vec3(glm::dvec3(sum)));
+  }
+  return out;
+}
+
+std::vector<glm::vec3> morphedPositions(const Part& part,
+                                        const std::vector<std::pair<std::string, float>>& weights) {
+  std::vector<glm::vec3> out;
+  out.reserve(part.vertices.size());
+  for (const Vertex& v : part.vertices) out.push_back(v.position_m);
+  for (const auto& [name, weight] : weights) {
+    if (weight == 0.0f) continue;
+    for (const MorphTarget& m : part.morphs) {
+      if (m.name != name) continue;
+      for (std::size_t i = 0; i < out.size(); ++i) out[i] += weight * m.position_deltas_m[i];
+    }
   }
   return out;
 }

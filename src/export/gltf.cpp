@@ -141,19 +141,32 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
   QJsonArray roots;
   QJsonObject gltf;
   if (!options.skeleton_only) {
-    QJsonArray materials;
-    for (const character::Material& m : character.materials) {
+    QJsonArray materials, images, textures;
+    std::vector<bool> textured(character.materials.size(), false);
+    for (std::size_t mi = 0; mi < character.materials.size(); ++mi) {
+      const character::Material& m = character.materials[mi];
       QJsonObject pbr;
       pbr["baseColorFactor"] =
           jsonArray({m.base_color.r, m.base_color.g, m.base_color.b, m.base_color.a});
       pbr["metallicFactor"] = 0.0;
       pbr["roughnessFactor"] = m.roughness;
+      if (!m.base_color_bytes.empty() &&
+          (m.base_color_mime == "image/png" || m.base_color_mime == "image/jpeg")) {
+        QJsonObject image;
+        image["bufferView"] = b.view(m.base_color_bytes.data(), m.base_color_bytes.size());
+        image["mimeType"] = QString::fromStdString(m.base_color_mime);
+        images.append(image);
+        textures.append(QJsonObject{{"source", static_cast<int>(images.size() - 1)}});
+        pbr["baseColorTexture"] = QJsonObject{{"index", static_cast<int>(textures.size() - 1)}};
+        textured[mi] = true;
+      }
       QJsonObject material;
       material["name"] = QString::fromStdString(m.name);
       material["pbrMetallicRoughness"] = pbr;
       materials.append(material);
     }
     QJsonArray primitives;
+    const std::vector<std::string> morph_names = character.morphNames();
     for (const character::Part& part : character.parts) {
       std::vector<float> positions, normals, weights;
       std::vector<std::uint8_t> joints;
@@ -176,8 +189,33 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
       attributes["JOINTS_0"] = b.integers(joints.data(), joints.size(), part.vertices.size(),
                                           kUnsignedByte, "VEC4", kArrayBuffer);
       attributes["WEIGHTS_0"] = b.floats(weights, 4, "VEC4", kArrayBuffer, false);
+      if (textured[static_cast<std::size_t>(part.material)]) {
+        std::vector<float> uv;
+        for (const character::Vertex& v : part.vertices) uv.insert(uv.end(), {v.uv.x, v.uv.y});
+        attributes["TEXCOORD_0"] = b.floats(uv, 2, "VEC2", kArrayBuffer, false);
+      }
       QJsonObject primitive;
       primitive["attributes"] = attributes;
+      if (!morph_names.empty()) {
+        // Every primitive of a mesh carries every target (glTF's rule), zeros where it has none.
+        QJsonArray targets;
+        for (const std::string& name : morph_names) {
+          const character::MorphTarget* found = nullptr;
+          for (const character::MorphTarget& m : part.morphs) {
+            if (m.name == name) found = &m;
+          }
+          std::vector<float> deltas;
+          if (found != nullptr) {
+            for (const glm::vec3& d : found->position_deltas_m)
+              deltas.insert(deltas.end(), {d.x, d.y, d.z});
+          } else {
+            deltas.assign(part.vertices.size() * 3, 0.0f);
+          }
+          targets.append(
+              QJsonObject{{"POSITION", b.floats(deltas, 3, "VEC3", kArrayBuffer, true)}});
+        }
+        primitive["targets"] = targets;
+      }
       primitive["indices"] = b.integers(indices.data(), indices.size() * 4, indices.size(),
                                         kUnsignedInt, "SCALAR", kElementArrayBuffer);
       primitive["material"] = part.material;
@@ -188,6 +226,15 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
     QJsonObject mesh;
     mesh["name"] = QString::fromStdString(character.name);
     mesh["primitives"] = primitives;
+    if (!morph_names.empty()) {
+      QJsonArray names, zeros;
+      for (const std::string& n : morph_names) {
+        names.append(QString::fromStdString(n));
+        zeros.append(0.0);
+      }
+      mesh["weights"] = zeros;
+      mesh["extras"] = QJsonObject{{"targetNames", names}};
+    }
 
     // Inverse bind matrices: inverse(model_from_bone at rest), column-major.
     std::vector<float> inverse_bind;
@@ -216,6 +263,10 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
     roots.append(static_cast<int>(nodes.size()));
     nodes.append(mesh_node);
     gltf["materials"] = materials;
+    if (!images.isEmpty()) {
+      gltf["images"] = images;
+      gltf["textures"] = textures;
+    }
     gltf["meshes"] = QJsonArray{mesh};
     gltf["skins"] = QJsonArray{skin};
   }
@@ -291,6 +342,33 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
                                      static_cast<float>(q.z), static_cast<float>(q.w)});
       }
       add_channel(*head_bone, "rotation", values, 4);
+    }
+    if (!take.morphs.empty() && !options.skeleton_only) {
+      // One weights channel on the mesh node: per key frame every target, in the mesh's order.
+      const std::vector<std::string> morph_names = character.morphNames();
+      std::vector<float> values;
+      for (std::size_t s = 0; s < take.sampleCount(); ++s) {
+        for (const std::string& name : morph_names) {
+          float w = 0.0f;
+          for (const MorphTrack& m : take.morphs) {
+            if (m.morph == name) w = static_cast<float>(m.weights[s]);
+          }
+          values.push_back(w);
+        }
+      }
+      QJsonObject sampler;
+      sampler["input"] = input;
+      sampler["output"] = b.floats(values, 1, "SCALAR", 0, false);
+      sampler["interpolation"] = "LINEAR";
+      samplers.append(sampler);
+      QJsonObject target;
+      target["node"] = bone_count;  // the mesh node
+      target["path"] = "weights";
+      QJsonObject channel;
+      channel["sampler"] = static_cast<int>(samplers.size() - 1);
+      channel["target"] = target;
+      channels.append(channel);
+      summary.keyframes += take.sampleCount();
     }
     if (channels.isEmpty()) continue;  // a take with no channels has nothing to animate
     QJsonObject animation;

@@ -55,6 +55,22 @@ Status TakeTracks::validate() const {
       }
     }
   }
+  std::set<std::string> morph_names;
+  for (const MorphTrack& m : morphs) {
+    if (!morph_names.insert(m.morph).second) {
+      return Status::invalid(where + " has morph target '" + m.morph + "' twice");
+    }
+    if (m.weights.size() != times_ms.size()) {
+      return Status::invalid(where + ": morph target '" + m.morph + "' has " +
+                             std::to_string(m.weights.size()) + " weights for " +
+                             std::to_string(times_ms.size()) + " samples");
+    }
+    for (double w : m.weights) {
+      if (!std::isfinite(w)) {
+        return Status::invalid(where + ": morph target '" + m.morph + "' has a non-finite weight");
+      }
+    }
+  }
   if (!head_rotations.empty() && head_rotations.size() != times_ms.size()) {
     return Status::invalid(where + " has " + std::to_string(head_rotations.size()) +
                            " head rotations for " + std::to_string(times_ms.size()) + " samples");
@@ -85,6 +101,12 @@ void requireCompatible(const character::Character& character, const TakeTracks& 
                        const std::string& what) {
   throwIfInvalid(take.validate(), what);
   const std::vector<std::string> missing = character.skeleton.missing(boneNames(take));
+  const std::vector<std::string> morphs = character.morphNames();
+  for (const MorphTrack& m : take.morphs) {
+    if (std::find(morphs.begin(), morphs.end(), m.morph) != morphs.end()) continue;
+    throw InputError(what + ": the model '" + character.name + "' has no morph target '" + m.morph +
+                     "' that take '" + take.name + "' animates; use a model with it");
+  }
   if (missing.empty()) return;
   std::string names;
   for (const std::string& m : missing) names += (names.empty() ? "" : ", ") + m;

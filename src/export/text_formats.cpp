@@ -8,6 +8,7 @@
 #include "ilme/model/atomic_file.hpp"
 #include "ilme/model/csv.hpp"
 #include "ilme/model/rotation.hpp"
+#include "ilme/rig/bindings.hpp"
 
 namespace ilme::exporter {
 
@@ -237,61 +238,7 @@ TextSummary writeChannelCsv(const character::Character& character,
 
 // ------------------------------------------------------------------------------ Live Link Face
 
-const std::vector<std::string>& arkitBlendshapes() {
-  static const std::vector<std::string> kNames = {"EyeBlinkLeft",
-                                                  "EyeLookDownLeft",
-                                                  "EyeLookInLeft",
-                                                  "EyeLookOutLeft",
-                                                  "EyeLookUpLeft",
-                                                  "EyeSquintLeft",
-                                                  "EyeWideLeft",
-                                                  "EyeBlinkRight",
-                                                  "EyeLookDownRight",
-                                                  "EyeLookInRight",
-                                                  "EyeLookOutRight",
-                                                  "EyeLookUpRight",
-                                                  "EyeSquintRight",
-                                                  "EyeWideRight",
-                                                  "JawForward",
-                                                  "JawRight",
-                                                  "JawLeft",
-                                                  "JawOpen",
-                                                  "MouthClose",
-                                                  "MouthFunnel",
-                                                  "MouthPucker",
-                                                  "MouthRight",
-                                                  "MouthLeft",
-                                                  "MouthSmileLeft",
-                                                  "MouthSmileRight",
-                                                  "MouthFrownLeft",
-                                                  "MouthFrownRight",
-                                                  "MouthDimpleLeft",
-                                                  "MouthDimpleRight",
-                                                  "MouthStretchLeft",
-                                                  "MouthStretchRight",
-                                                  "MouthRollLower",
-                                                  "MouthRollUpper",
-                                                  "MouthShrugLower",
-                                                  "MouthShrugUpper",
-                                                  "MouthPressLeft",
-                                                  "MouthPressRight",
-                                                  "MouthLowerDownLeft",
-                                                  "MouthLowerDownRight",
-                                                  "MouthUpperUpLeft",
-                                                  "MouthUpperUpRight",
-                                                  "BrowDownLeft",
-                                                  "BrowDownRight",
-                                                  "BrowInnerUp",
-                                                  "BrowOuterUpLeft",
-                                                  "BrowOuterUpRight",
-                                                  "CheekPuff",
-                                                  "CheekSquintLeft",
-                                                  "CheekSquintRight",
-                                                  "NoseSneerLeft",
-                                                  "NoseSneerRight",
-                                                  "TongueOut"};
-  return kNames;
-}
+const std::vector<std::string>& arkitBlendshapes() { return rig::arkitNames(); }
 
 Status LiveLinkOptions::validate() const {
   for (double v : {jaw_open_full_deg, lip_gap_full_m, jaw_hinge_to_lips_m, smile_full_m,

@@ -11,14 +11,19 @@
 #include <sstream>
 
 #include "ilme/model/atomic_file.hpp"
+#include "ilme/rig/bindings.hpp"
 
 namespace ilme::rig {
 namespace {
 
 constexpr const char* kFormat = "ilme-rig-profile";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;  // 2 added `targets`; version 1 files still load
 constexpr const char* kAxisNames[3] = {"X", "Y", "Z"};
 constexpr const char* kLimitKeys[3] = {"x", "y", "z"};
+
+bool endsWithAxis(const std::string& text, const char* tail) {
+  return text.compare(text.size() - 2, 2, tail) == 0;
+}
 
 std::string axisText(const AxisTarget& target) {
   return std::string(target.sign < 0 ? "-" : "+") + kAxisNames[target.axis];
@@ -132,6 +137,65 @@ RigBone parseBone(const QJsonObject& object, const std::string& source, int inde
   return bone;
 }
 
+CharacterTarget parseTarget(const QJsonObject& object, const std::string& source, int index) {
+  std::string where = source + ": target " + std::to_string(index);
+  for (const char* key : {"bone", "morph"}) {
+    if (object.value(key).isString()) {
+      where = source + ": target " + key + " '" + object.value(key).toString().toStdString() + "'";
+    }
+  }
+  const Fields f(object, where);
+  CharacterTarget t;
+  if (f.has("bone") == f.has("morph")) {
+    f.fail("bone", "or 'morph' must be given (exactly one): the character's bone or morph target");
+  }
+  t.kind = f.has("bone") ? TargetKind::bone : TargetKind::morph;
+  t.target = f.text(t.kind == TargetKind::bone ? "bone" : "morph", true);
+  t.gain = f.real("gain", 1.0);
+  if (t.kind == TargetKind::bone) {
+    t.from = f.text("from", true);
+    for (const char* field : {"source", "dead_zone", "clamp"}) {
+      if (f.has(field))
+        f.fail(field, "is for morph targets; a bone target takes 'from' and 'gain'");
+    }
+    return t;
+  }
+  if (f.has("from")) f.fail("from", "is for bone targets; a morph target takes 'source'");
+  const QJsonValue src = object.value("source");
+  if (src.isString()) {
+    std::string text = src.toString().toStdString();
+    double weight = 1.0;
+    if (!text.empty() && (text[0] == '-' || text[0] == '+')) {
+      weight = text[0] == '-' ? -1.0 : 1.0;
+      text = text.substr(1);
+    }
+    t.terms.push_back({text, weight});
+  } else if (src.isArray()) {
+    for (const auto& item : src.toArray()) {
+      if (!item.isObject())
+        f.fail("source", "must hold objects {\"source\": ..., \"weight\": ...}");
+      const Fields term(item.toObject(), where + ": source term");
+      std::string text = term.text("source", true);
+      double weight = term.real("weight", 1.0);
+      if (!text.empty() && (text[0] == '-' || text[0] == '+')) {
+        if (text[0] == '-') weight = -weight;
+        text = text.substr(1);
+      }
+      t.terms.push_back({text, weight});
+    }
+  } else {
+    f.fail("source",
+           "must be a string (\"arkit:JawOpen\", \"chin.y\", \"-chin.y\") or an array of "
+           "{\"source\", \"weight\"} terms");
+  }
+  t.dead_zone = f.real("dead_zone", 0.0);
+  if (f.has("clamp")) {
+    const auto c = f.reals(object.value("clamp"), "clamp", 2);
+    t.clamp = {c[0], c[1]};
+  }
+  return t;
+}
+
 int lineOf(const std::string& text, int offset) {
   const auto end = text.begin() + std::clamp(offset, 0, static_cast<int>(text.size()));
   return 1 + static_cast<int>(std::count(text.begin(), end, '\n'));
@@ -165,6 +229,54 @@ Status RigProfile::validate() const {
         return Status::invalid(where + ": limits." + kLimitKeys[axis] + " has min " +
                                number(b.limits[axis]->min) + " above max " +
                                number(b.limits[axis]->max));
+      }
+    }
+  }
+  std::set<std::string> target_names;
+  for (const CharacterTarget& t : targets) {
+    const bool bone = t.kind == TargetKind::bone;
+    const std::string where =
+        std::string(bone ? "target bone '" : "target morph '") + t.target + "'";
+    if (t.target.empty())
+      return Status::invalid("a target has no name; name the character's bone or morph");
+    if (!target_names.insert((bone ? "b:" : "m:") + t.target).second) {
+      return Status::invalid(where + " appears twice; bind each target once");
+    }
+    if (!std::isfinite(t.gain) || !std::isfinite(t.dead_zone) || t.dead_zone < 0.0) {
+      return Status::invalid(where + ": gain must be finite and dead_zone a number >= 0");
+    }
+    if (bone) {
+      if (t.from != kHeadSource && find(t.from) == nullptr) {
+        return Status::invalid(where + ": 'from' is '" + t.from +
+                               "', which is neither a bone of this rig nor \"head\"");
+      }
+      continue;
+    }
+    if (!(t.clamp.min <= t.clamp.max)) return Status::invalid(where + ": clamp has min above max");
+    if (t.terms.empty()) return Status::invalid(where + " has no source");
+    for (const SourceTerm& term : t.terms) {
+      if (!std::isfinite(term.weight))
+        return Status::invalid(where + ": a term's weight is not finite");
+      const std::string& src = term.source;
+      if (src.rfind(kArkitSource, 0) == 0) {
+        const std::string name = src.substr(std::string(kArkitSource).size());
+        const auto& arkit = arkitNames();
+        if (std::find(arkit.begin(), arkit.end(), name) == arkit.end()) {
+          return Status::invalid(where + ": source '" + src +
+                                 "' is not an ARKit curve; use a Live Link name such as "
+                                 "arkit:JawOpen or arkit:MouthSmileLeft");
+        }
+        continue;
+      }
+      const bool axis = src.size() > 2 && (endsWithAxis(src, ".x") || endsWithAxis(src, ".y"));
+      const std::string marker = axis ? src.substr(0, src.size() - 2) : std::string();
+      const bool driven = std::any_of(bones.begin(), bones.end(), [&](const RigBone& b) {
+        return !b.isHead() && b.source == marker;
+      });
+      if (!axis || !driven) {
+        return Status::invalid(where + ": source '" + src +
+                               "' is neither arkit:NAME nor MARKER.x / MARKER.y of a marker one of "
+                               "this rig's bones follows");
       }
     }
   }
@@ -236,9 +348,10 @@ RigProfile rigProfileFromJson(const std::string& text, const std::string& source
     f.fail("format", "is \"" + format + "\", not \"" + kFormat + "\"; is this a rig profile?");
   }
   if (!root.value("version").isDouble()) f.fail("version", "is missing or not a number");
-  if (root.value("version").toDouble() != kVersion) {
-    f.fail("version", "is " + number(root.value("version").toDouble()) +
-                          "; this Ilme reads rig profile version " + std::to_string(kVersion));
+  const double version = root.value("version").toDouble();
+  if (version != 1 && version != kVersion) {
+    f.fail("version", "is " + number(version) + "; this Ilme reads rig profile versions 1 to " +
+                          std::to_string(kVersion));
   }
   RigProfile rig;
   rig.name = f.text("name", false);
@@ -248,6 +361,15 @@ RigProfile rigProfileFromJson(const std::string& text, const std::string& source
   for (const auto& value : root.value("bones").toArray()) {
     if (!value.isObject()) f.fail("bones", "must hold objects, one per bone");
     rig.bones.push_back(parseBone(value.toObject(), source, index++));
+  }
+  if (root.contains("targets")) {
+    if (version < 2) f.fail("targets", "needs rig profile version 2; set \"version\": 2");
+    if (!root.value("targets").isArray()) f.fail("targets", "must be an array of targets");
+    index = 0;
+    for (const auto& value : root.value("targets").toArray()) {
+      if (!value.isObject()) f.fail("targets", "must hold objects, one per target");
+      rig.targets.push_back(parseTarget(value.toObject(), source, index++));
+    }
   }
   throwIfInvalid(rig.validate(), source);
   return rig;
@@ -279,11 +401,38 @@ std::string rigProfileToJson(const RigProfile& rig) {
     }
     bones.append(o);
   }
+  QJsonArray targets;
+  for (const CharacterTarget& t : rig.targets) {
+    if (t.automatic) continue;
+    QJsonObject o;
+    if (t.kind == TargetKind::bone) {
+      o["bone"] = QString::fromStdString(t.target);
+      o["from"] = QString::fromStdString(t.from);
+      o["gain"] = t.gain;
+    } else {
+      o["morph"] = QString::fromStdString(t.target);
+      if (t.terms.size() == 1 && t.terms[0].weight == 1.0) {
+        o["source"] = QString::fromStdString(t.terms[0].source);
+      } else {
+        QJsonArray terms;
+        for (const SourceTerm& term : t.terms) {
+          terms.append(QJsonObject{{"source", QString::fromStdString(term.source)},
+                                   {"weight", term.weight}});
+        }
+        o["source"] = terms;
+      }
+      o["gain"] = t.gain;
+      o["dead_zone"] = t.dead_zone;
+      o["clamp"] = pair(t.clamp.min, t.clamp.max);
+    }
+    targets.append(o);
+  }
   QJsonObject root{{"format", kFormat},
                    {"version", kVersion},
                    {"name", QString::fromStdString(rig.name)},
                    {"layout", QString::fromStdString(rig.layout)},
                    {"bones", bones}};
+  if (!targets.isEmpty()) root["targets"] = targets;
   return QJsonDocument(root).toJson(QJsonDocument::Indented).toStdString();
 }
 

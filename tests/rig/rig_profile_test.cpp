@@ -124,8 +124,10 @@ TEST_CASE("rig profile errors name the file, the bone and the field") {
   };
   CHECK_THAT(message(replaced(kMinimal, "\"scale\": [5, 20],", "\"scale\": [5, 20]")),
              Catch::StartsWith("r.json:5: not valid JSON"));
-  CHECK_THAT(message(replaced(kMinimal, "\"version\": 1", "\"version\": 2")),
-             Catch::Contains("version") && Catch::Contains("reads rig profile version 1"));
+  CHECK_THAT(message(replaced(kMinimal, "\"version\": 1", "\"version\": 3")),
+             Catch::Contains("version") && Catch::Contains("reads rig profile versions 1 to 2"));
+  // Version 1 is still read; version 2 (targets for the animator's own character) too.
+  CHECK(message(replaced(kMinimal, "\"version\": 1", "\"version\": 2")) == "no error");
   CHECK_THAT(message(replaced(kMinimal, "ilme-rig-profile", "ilme-project")),
              Catch::Contains("is this a rig profile?"));
   CHECK_THAT(message(replaced(kMinimal, "\"-X\"", "\"down\"")),

@@ -14,11 +14,13 @@
 #include <cstdint>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "ilme/model/status.hpp"
@@ -34,6 +36,7 @@ struct Bone {
   int parent = -1;                               // index into Skeleton::bones, -1 for the root
   glm::dvec3 rest_translation_m{0.0};            // from the parent's origin, in the parent's frame
   glm::dquat rest_rotation{1.0, 0.0, 0.0, 0.0};  // parent_from_bone at rest
+  glm::dvec3 rest_scale{1.0};                    // an imported node's scale (1 for Ilme's rigs)
 };
 
 struct Skeleton {
@@ -61,11 +64,15 @@ struct Pose {
 // model_from_bone of every bone in `pose` (rest where pose.bones is empty).
 std::vector<glm::dmat4> posedModelFromBone(const Skeleton& skeleton, const Pose& pose);
 
-// A metal-free, plastic-like surface (glTF metallic-roughness without textures).
+// A metal-free, plastic-like surface (glTF metallic-roughness), optionally with a base-colour
+// texture (an imported character's; the default head has none).
 struct Material {
   std::string name;
-  glm::dvec4 base_color{0.8, 0.8, 0.8, 1.0};  // linear RGBA, 0..1
-  double roughness = 0.7;                     // 0 mirror .. 1 matte
+  glm::dvec4 base_color{0.8, 0.8, 0.8, 1.0};   // linear RGBA, 0..1
+  double roughness = 0.7;                      // 0 mirror .. 1 matte
+  std::string base_color_image;                // the image's name or file, empty for none
+  std::vector<std::uint8_t> base_color_bytes;  // the encoded image (PNG, JPEG), empty if missing
+  std::string base_color_mime;                 // "image/png" or "image/jpeg"
 };
 
 struct Vertex {
@@ -73,6 +80,15 @@ struct Vertex {
   glm::vec3 normal{0.0f, 0.0f, 1.0f};                    // unit
   std::array<std::uint16_t, 4> joints{0, 0, 0, 0};       // bone indices
   std::array<float, 4> weights{1.0f, 0.0f, 0.0f, 0.0f};  // sum 1, unused slots 0
+  glm::vec2 uv{0.0f};                                    // texture coordinates (glTF's TEXCOORD_0)
+};
+
+// A morph target (blendshape): per-vertex offsets of its part at weight 1, in the model frame.
+// The shape at weights w is rest + sum_i w_i * offset_i (glTF morph targets), then skinned.
+struct MorphTarget {
+  std::string name;                          // e.g. "jawOpen"
+  std::vector<glm::vec3> position_deltas_m;  // one per part vertex
+  std::vector<glm::vec3> normal_deltas;      // one per part vertex, or empty
 };
 
 // Triangles wound counter-clockwise seen from outside (glTF's front face).
@@ -81,6 +97,7 @@ struct Part {
   int material = 0;  // index into Character::materials
   std::vector<Vertex> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<MorphTarget> morphs;  // this part's morph targets (names unique within the part)
 };
 
 struct Character {
@@ -91,6 +108,8 @@ struct Character {
 
   std::size_t vertexCount() const;
   std::size_t triangleCount() const;
+  // The distinct morph target names over all parts, in first-seen order.
+  std::vector<std::string> morphNames() const;
   // Checks bone parents, vertex joint indices, weight sums, normals and triangle indices;
   // names the part, vertex or bone that breaks a rule.
   Status validate() const;
@@ -99,5 +118,10 @@ struct Character {
 // Linear blend skinning of one part's vertex positions under `pose` (model frame, metres).
 std::vector<glm::vec3> skinPositions(const Character& character, std::size_t part,
                                      const Pose& pose);
+
+// One part's rest positions with its morph targets blended in: rest + sum w * delta for each
+// (name, weight) in `weights` that the part has (others are 0); weights of 0 cost nothing.
+std::vector<glm::vec3> morphedPositions(const Part& part,
+                                        const std::vector<std::pair<std::string, float>>& weights);
 
 }  // namespace ilme::character

@@ -24,6 +24,12 @@ struct BoneTrack {
   std::vector<glm::dvec3> translations_m;  // per sample, or empty when it does not translate
 };
 
+// A morph target's weight per sample (0..1 usually), for characters with morph targets.
+struct MorphTrack {
+  std::string morph;            // the morph target's name, e.g. "jawOpen"
+  std::vector<double> weights;  // per sample
+};
+
 struct TakeTracks {
   std::string name;                    // unique within an export, e.g. "line_012"
   std::vector<std::int64_t> times_ms;  // from the take's start, strictly increasing, at least one
@@ -32,6 +38,7 @@ struct TakeTracks {
   // the head sensors already; only when no neck or head rotation channel exists do the bone
   // exporters fold it into the `head` bone (head = rest * head_rotation); see foldsHeadSensor().
   std::vector<glm::dquat> head_rotations;
+  std::vector<MorphTrack> morphs;  // morph weights, or empty (the glTF export writes them)
 
   std::size_t sampleCount() const { return times_ms.size(); }
   // Times increasing, channel sizes equal to the sample count, values finite, names unique.
@@ -42,7 +49,8 @@ struct TakeTracks {
 std::vector<std::string> boneNames(const TakeTracks& take);
 
 // Throws InputError unless the take validates and the character has every bone it animates
-// (the message lists the missing ones). `what` names the export in messages ("glTF export").
+// and morph target it animates (the message lists the missing ones). `what` names the export in
+// messages ("glTF export").
 void requireCompatible(const character::Character& character, const TakeTracks& take,
                        const std::string& what);
 

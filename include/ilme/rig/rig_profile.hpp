@@ -73,14 +73,48 @@ struct RigBone {
   bool isHead() const { return source == kHeadSource; }
 };
 
+// Version 2: what drives the animator's own character (export onto it, its preview). A target is
+// one of the character's bones or morph targets; its source is what Ilme computed for a take:
+//  - a bone target copies a bone of the take ("from": "neck", "jaw", ... the rig's bones above,
+//    or "head" for the head sensors): its rotation relative to rest, about the head frame's axes,
+//    turned `gain` of the way (slerp from rest), and for a translating bone its offset times gain;
+//  - a morph target's weight is gain * (sum of its terms), each term a source times a weight:
+//    "arkit:JawOpen" (an ARKit curve, 0..1, as the Live Link export estimates it, Live Link
+//    names), or "MARKER.x" / "MARKER.y" (the marker's normalized axis, -1..1, as the rig bone
+//    that follows that marker carries it); then |value| within `dead_zone` becomes 0 and the rest
+//    starts from 0 there (v - dead_zone, same sign), then it is clamped to `clamp` (0..1).
+enum class TargetKind { bone, morph };
+
+struct SourceTerm {
+  std::string source;  // "arkit:NAME", "MARKER.x" or "MARKER.y"
+  double weight = 1.0;
+};
+
+struct CharacterTarget {
+  TargetKind kind = TargetKind::morph;
+  std::string target;             // the character's bone or morph target name
+  std::string from;               // bone targets: the take's bone (or "head" for the head sensors)
+  std::vector<SourceTerm> terms;  // morph targets
+  double gain = 1.0;              // default 1
+  double dead_zone = 0.0;         // morph targets, in the summed value's units; default 0
+  Range clamp{0.0, 1.0};          // morph targets; default 0..1
+  bool automatic = false;         // made by autoBind (not written to the file)
+};
+
+// The prefix of ARKit-curve sources.
+inline constexpr const char* kArkitSource = "arkit:";
+
 struct RigProfile {
   std::string name;    // e.g. "default-head"
   std::string layout;  // the marker layout it was made for, e.g. "thesis-12" (informative)
   std::vector<RigBone> bones;
+  std::vector<CharacterTarget> targets;  // version 2; empty = bind automatically (bindings.hpp)
 
   // Internal rules: bone names non-empty and unique, sources non-empty, the head source only in
   // rotate mode, stick axes on two different bone axes, finite scales, limits with min <= max,
-  // parents that are rotate bones of this rig (not themselves). Names the bone and the rule.
+  // parents that are rotate bones of this rig (not themselves); targets with a name, a source
+  // ("from" for bones, terms for morphs) that exists (an ARKit name, a marker of a rig bone, a rig
+  // bone or "head"), finite gains, dead zone >= 0, clamp min <= max. Names the bone and the rule.
   Status validate() const;
   // Every marker source is one of `markers` (the layout's ids); else InputError naming the rig, the
   // bone and the marker, listing the available ones, and saying what to fix. `where` names the rig
@@ -93,8 +127,9 @@ struct RigProfile {
   RigBone* find(const std::string& bone);
 };
 
-// JSON text <-> RigProfile. Parsing throws InputError naming `source` (a file name) and, for a
-// syntax error, its line; for a wrong field, the bone and the field.
+// JSON text <-> RigProfile. Version 1 files (bones only) still load; writing writes version 2.
+// Parsing throws InputError naming `source` (a file name) and, for a syntax error, its line; for a
+// wrong field, the bone and the field.
 RigProfile rigProfileFromJson(const std::string& text, const std::string& source = "rig");
 std::string rigProfileToJson(const RigProfile& rig);
 
