@@ -505,6 +505,7 @@ Character makeDefaultHead(const DefaultHeadOptions& options) {
   }
 
   character.parts = builder.parts(character.materials);
+  if (options.arkit_morphs) addArkitMorphs(character);
   return character;
 }
 

@@ -89,6 +89,26 @@ void finishImport(LoadedCharacter& loaded, const ImportOptions& options) {
   throwIfInvalid(c.validate(), file);
 }
 
+LoadedCharacter fromCharacter(const Character& character, const std::string& name) {
+  LoadedCharacter out;
+  out.path = name;
+  out.character = character;
+  for (const Bone& b : character.skeleton.bones) {
+    out.bone_node.push_back(-1);
+    out.file_rest.push_back({b.rest_translation_m, b.rest_rotation, b.rest_scale});
+  }
+  const std::vector<std::string> morphs = character.morphNames();
+  if (!morphs.empty()) {
+    MorphMesh mesh;
+    mesh.name = character.name;
+    mesh.targets = morphs;
+    mesh.default_weights.assign(morphs.size(), 0.0f);
+    out.morph_meshes.push_back(std::move(mesh));
+  }
+  out.skinned = true;
+  return out;
+}
+
 LoadedCharacter loadCharacter(const std::filesystem::path& path, const ImportOptions& options) {
   const std::string ext = lower(path.extension().string());
   if (!std::filesystem::is_regular_file(path)) {

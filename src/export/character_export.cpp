@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 
+#include "ilme/character/default_head.hpp"
 #include "ilme/export/gltf.hpp"
 #include "ilme/model/assets.hpp"
 #include "ilme/model/atomic_file.hpp"
@@ -547,7 +548,10 @@ CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request
   const runtime::Result loaded_animation =
       runtime::loadAnimation(request.animation.string(), animation);
   if (!loaded_animation) throw InputError(loaded_animation.message);
-  const character::LoadedCharacter character = character::loadCharacter(request.character);
+  const character::LoadedCharacter character =
+      request.character == "default"
+          ? character::fromCharacter(character::makeDefaultHead({36, true}), "default")
+          : character::loadCharacter(request.character);
   const std::filesystem::path rig_path =
       request.rig.empty() ? assetPath("rigs/default.json") : request.rig;
   const rig::RigProfile rig = rig::readRigProfile(rig_path);

@@ -196,8 +196,16 @@ AutoBinding autoBind(const RigProfile& rig, const std::vector<std::string>& bone
       !rig.bones.empty() && std::all_of(rig.bones.begin(), rig.bones.end(), [&](const RigBone& b) {
         return std::find(bones.begin(), bones.end(), b.bone) != bones.end();
       });
+  // A face moved by ARKit morph targets is not moved by face bones too (that would count the
+  // motion twice): then only the head's rotation goes onto bones.
+  const bool morph_face = !out.targets.empty();
+  const bool jaw_morph = std::any_of(out.targets.begin(), out.targets.end(), [](const auto& t) {
+    return t.terms.size() == 1 && t.terms[0].source == std::string(kArkitSource) + "JawOpen";
+  });
   if (default_rig) {
-    for (const RigBone& b : rig.bones) bone_target(b.bone, b.bone, 1.0);
+    for (const RigBone& b : rig.bones) {
+      if (!morph_face || b.isHead()) bone_target(b.bone, b.bone, 1.0);
+    }
     return out;
   }
   // The take's head rotation: from its neck bone when the rig has one, else the head sensors.
@@ -213,7 +221,8 @@ AutoBinding autoBind(const RigProfile& rig, const std::vector<std::string>& bone
   } else if (neck || head) {
     bone_target(neck ? *neck : *head, head_from, 1.0);
   }
-  if (const auto jaw = conventionalBone(bones, "jaw", humanoid); jaw && rig.find("jaw")) {
+  const auto jaw = conventionalBone(bones, "jaw", humanoid);
+  if (jaw && rig.find("jaw") && !jaw_morph) {
     bone_target(*jaw, "jaw", 1.0);
   }
   return out;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "export_support.hpp"
+#include "ilme/character/default_head.hpp"
 #include "ilme/export/gltf.hpp"
 #include "ilme/rig/bindings.hpp"
 #include "ilme/runtime/animation.hpp"
@@ -274,12 +275,25 @@ TEST_CASE("a character's ARKit morph targets in every naming style follow the ta
   }
   // The smile follows the left mouth corner up: it moves in this take.
   CHECK(weights[(take.sampleCount() - 1) * 7 + 1] > 0.3f);
-  // The jaw bone turns as the take's jaw (rest rotation identity: the key is the rotation).
-  const std::vector<float> jaw = out.channel(*line, out.node("Jaw"), "rotation");
-  REQUIRE(jaw.size() == take.sampleCount() * 4);
-  const glm::dquat q13(jaw[13 * 4 + 3], jaw[13 * 4], jaw[13 * 4 + 1], jaw[13 * 4 + 2]);
-  CHECK(std::abs(glm::dot(q13, glm::normalize(take.bones[1].rotations[13]))) ==
-        Approx(1.0).margin(1e-6));
+  // The JawOpen morphs open the mouth, so the Jaw bone is not turned as well; the head is.
+  CHECK(out.channel(*line, out.node("Jaw"), "rotation").empty());
+  CHECK(out.channel(*line, out.node("mixamorig:Head"), "rotation").size() ==
+        take.sampleCount() * 4);
+  // Without morph targets the same bones take the jaw: the key is the take's jaw rotation.
+  const rig::AutoBinding bones_only = rig::autoBind(rig, styled.boneNames(), {}, {});
+  const auto jaw_target = std::find_if(bones_only.targets.begin(), bones_only.targets.end(),
+                                       [](const auto& t) { return t.target == "Jaw"; });
+  REQUIRE(jaw_target != bones_only.targets.end());
+  CHECK(jaw_target->from == "jaw");
+  const exporter::CharacterTake on_bones =
+      exporter::evaluateTake(styled, bones_only.targets, rig, take);
+  const auto jaw_channel =
+      std::find_if(on_bones.bones.begin(), on_bones.bones.end(),
+                   [&](const auto& b) { return b.bone == *styled.character.skeleton.find("Jaw"); });
+  REQUIRE(jaw_channel != on_bones.bones.end());
+  CHECK(
+      std::abs(glm::dot(jaw_channel->rotations[13], glm::normalize(take.bones[1].rotations[13]))) ==
+      Approx(1.0).margin(1e-6));
 
   // Blender: the take as an action with the shape keys animated, at 0.52 s (sample 13).
   int status = 0;
@@ -306,6 +320,107 @@ TEST_CASE("a character's ARKit morph targets in every naming style follow the ta
           Approx(expectedJawOpen(take, 13)).margin(1e-3));
   }
   CHECK(found);
+}
+
+TEST_CASE("ilme export --character writes the takes onto a file or the ARKit default head") {
+  test::TempDir dir;
+  runtime::Animation a;
+  a.bones = {{"neck", runtime::kRotation},
+             {"jaw", runtime::kRotation},
+             {"mouth_left", runtime::kTranslation}};
+  runtime::Take t;
+  t.name = "line_001";
+  t.rotations.resize(3);
+  t.translations.resize(3);
+  for (int i = 0; i < 20; ++i) {
+    t.times_ms.push_back(i * 40);
+    t.rotations[0].push_back(glm::quat(quatFromEuler({10.0 * i / 19.0, 0, 0})));
+    t.rotations[1].push_back(glm::quat(quatFromEuler({0, 20.0 * i / 19.0, 0})));
+    t.translations[2].push_back(glm::vec3(0.0f, 0.004f * i / 19.0f, 0.0f));
+  }
+  a.takes.push_back(t);
+  const std::string anim = (dir / "a.ilmeanim").string();
+  REQUIRE(runtime::saveAnimation(a, anim).ok());
+  const auto ilme = [&](const std::string& arguments, std::string& out) {
+    return test::run(std::string("'") + ILME_BINARY + "' export '" + anim + "' " + arguments, out,
+                     dir);
+  };
+  std::string out;
+  CHECK(ilme("--character '" + robot().string() + "' -o '" + (dir / "robot.glb").string() + "'",
+             out) == 0);
+  INFO(out);
+  CHECK(out.find("14 of the character's own animations kept") != std::string::npos);
+  CHECK(readBack(dir / "robot.glb").model.animations.size() == 15);
+
+  CHECK(ilme("--character default -o '" + (dir / "head.glb").string() + "'", out) == 0);
+  std::string report;
+  CHECK(test::validateGltf(dir / "head.glb", report, dir) == 0);
+  INFO(report);
+  const ReadBack head = readBack(dir / "head.glb");
+  REQUIRE(head.model.meshes.size() == 1);
+  REQUIRE(head.model.meshes[0].primitives[0].targets.size() == 52);
+  const std::vector<float> weights =
+      head.channel(head.model.animations.at(0), head.node("ilme_default_head"), "weights");
+  REQUIRE(weights.size() == 20 * 52);
+  // JawOpen follows the jaw: 20 degrees of 25 at the last key.
+  const tinygltf::Value& names = head.model.meshes[0].extras.Get("targetNames");
+  std::size_t jaw_open = 52;
+  for (std::size_t i = 0; i < names.ArrayLen(); ++i) {
+    if (names.Get(static_cast<int>(i)).Get<std::string>() == "JawOpen") jaw_open = i;
+  }
+  REQUIRE(jaw_open < 52);
+  CHECK(weights[19 * 52 + jaw_open] == Approx(0.8).margin(1e-4));
+  CHECK(weights[0 * 52 + jaw_open] == Approx(0.0).margin(1e-6));
+
+  // Bad input: exit 1, the file named, nothing written.
+  test::writeText(dir / "notes.glb", "not a model");
+  CHECK(ilme("--character '" + (dir / "notes.glb").string() + "' -o '" +
+                 (dir / "bad.glb").string() + "'",
+             out) == 1);
+  CHECK(out.find("notes.glb") != std::string::npos);
+  const std::string rig_text = R"({"format": "ilme-rig-profile", "version": 2, "bones": [
+      {"bone": "jaw", "source": "chin", "mode": "rotate", "axes": {"x": "+Y", "y": "-X"}}],
+      "targets": [{"morph": "Smile", "source": "arkit:MouthSmileLeft"}]})";
+  test::writeText(dir / "rig.json", rig_text);
+  CHECK(ilme("--character '" + robot().string() + "' --rig '" + (dir / "rig.json").string() +
+                 "' -o '" + (dir / "bad.glb").string() + "'",
+             out) == 1);
+  CHECK(out.find("'Smile'") != std::string::npos);
+  CHECK(ilme("--character '" + robot().string() + "' -o '" + (dir / "bad.fbx").string() + "'",
+             out) == 1);
+  CHECK(!std::filesystem::exists(dir / "bad.glb"));
+  CHECK(!std::filesystem::exists(dir / "bad.fbx"));
+}
+
+TEST_CASE("the default head's 52 ARKit morph targets each move it and JawOpen opens the mouth") {
+  const character::Character head = character::makeDefaultHead({36, true});
+  CHECK(character::defaultHeadMorphNames() == rig::arkitNames());
+  CHECK(head.morphNames().size() == 52);
+  CHECK(head.validate().ok());
+  // JawOpen matches the head's own jaw opened 25 degrees (LiveLinkOptions' full JawOpen).
+  character::Pose pose;
+  pose.bones.resize(head.skeleton.bones.size());
+  pose.bones[static_cast<std::size_t>(*head.skeleton.find("jaw"))].rotation =
+      quatFromEuler({0.0, 25.0, 0.0});
+  for (std::size_t p = 0; p < head.parts.size(); ++p) {
+    const auto posed = character::skinPositions(head, p, pose);
+    const auto morphed = character::morphedPositions(head.parts[p], {{"JawOpen", 1.0f}});
+    for (std::size_t i = 0; i < posed.size(); ++i) {
+      CHECK(glm::length(posed[i] - morphed[i]) < 1e-6f);
+    }
+  }
+  // Every shape moves some vertex by at least a millimetre.
+  for (const std::string& name : rig::arkitNames()) {
+    float most = 0.0f;
+    for (const auto& part : head.parts) {
+      for (const auto& m : part.morphs) {
+        if (m.name != name) continue;
+        for (const auto& d : m.position_deltas_m) most = std::max(most, glm::length(d));
+      }
+    }
+    INFO(name);
+    CHECK(most > 0.001f);
+  }
 }
 
 TEST_CASE("a rig's target that the character lacks is named, and so is a character nothing binds") {

@@ -26,8 +26,20 @@ struct DefaultHeadOptions {
   // Vertices around the head (denser at the front). Default 36, about 2.7k triangles in all;
   // 24 gives a cruder head (about 1.9k), 48 a smoother one (about 3.5k).
   int segments = 36;
+  // Add the 52 ARKit morph targets (defaultHeadMorphNames(), Live Link names) to the parts they
+  // move; default false (the bone-driven head of the earlier exports).
+  bool arkit_morphs = false;
   Status validate() const;
 };
+
+// The default head's morph target names when arkit_morphs is on: the 52 ARKit blendshapes in
+// Live Link Face's column order (EyeBlinkLeft ... TongueOut).
+const std::vector<std::string>& defaultHeadMorphNames();
+// Adds them to a default head (made by makeDefaultHead): each shape is the skin's offset under a
+// pose of the head's own face bones at the extent the Live Link export counts as a full 1.0
+// (JawOpen = the jaw 25 degrees open, MouthSmileLeft = the left corner 8 mm up and 3 mm out, ...);
+// the eye shapes close, widen or turn the eyeballs about their centres.
+void addArkitMorphs(Character& head);
 
 // The default head. Deterministic: the same options give the same character, bit for bit.
 Character makeDefaultHead(const DefaultHeadOptions& options = {});

@@ -78,6 +78,10 @@ struct ImportOptions {
 // Loads by extension (.glb, .gltf, .vrm, .fbx, .dae, .obj ...). Throws InputError naming the file.
 LoadedCharacter loadCharacter(const std::filesystem::path& path, const ImportOptions& options = {});
 
+// A Character made in memory (Ilme's default head) as a LoadedCharacter named `name`; its data is
+// already in the head frame. The export writes it from the Character.
+LoadedCharacter fromCharacter(const Character& character, const std::string& name);
+
 // The two readers (loadCharacter picks one by extension).
 LoadedCharacter loadGltfCharacter(const std::filesystem::path& path, const ImportOptions& options);
 LoadedCharacter loadAssimpCharacter(const std::filesystem::path& path,

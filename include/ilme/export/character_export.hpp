@@ -70,10 +70,12 @@ std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& c
 
 struct CharacterExportRequest {
   std::filesystem::path animation;  // .ilmeanim
-  std::filesystem::path character;  // .glb, .gltf, .vrm, .fbx, .dae
-  std::filesystem::path rig;        // empty: assets/rigs/default.json (the takes' rig)
-  std::filesystem::path output;     // .glb
-  std::string take;                 // empty: every take
+  // .glb, .gltf, .vrm, .fbx, .dae, or "default": Ilme's default head with its 52 ARKit morph
+  // targets (driven by morphs, its neck by the head).
+  std::filesystem::path character;
+  std::filesystem::path rig;     // empty: assets/rigs/default.json (the takes' rig)
+  std::filesystem::path output;  // .glb
+  std::string take;              // empty: every take
 };
 
 // Loads, binds, evaluates and writes atomically; InputError (nothing written) for a bad model, a

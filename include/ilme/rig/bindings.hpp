@@ -8,7 +8,9 @@
 //  - bones by common conventions (VRM humanoid `head` / `neck` / `jaw`, Mixamo `mixamorig:Head`,
 //    `Head`, `Neck`, `Jaw`, `J_Bip_C_Head`, the default rig's own names): the neck and head share
 //    the take's head rotation (half each when both exist, all on the one that does), the jaw takes
-//    the take's jaw; a character rigged with Ilme's default rig names gets every bone by name.
+//    the take's jaw unless a JawOpen morph target already opens the mouth; a character rigged
+//    with the rig's own bone names (Ilme's default head) gets every bone by name, or with ARKit
+//    morph targets only its head bones (the face moves by the morphs, not twice).
 #pragma once
 
 #include <map>
