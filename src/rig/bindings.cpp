@@ -162,6 +162,13 @@ std::optional<std::string> conventionalBone(const std::vector<std::string>& bone
       if (boneKey(bone) == k) return bone;
     }
   }
+  // Then the last word of a prefixed name ("RobotArmature_Neck", "DEF-head", "Rig.Jaw").
+  for (const std::string& k : keys) {
+    for (const std::string& bone : bones) {
+      const auto at = bone.find_last_of(":|_.- ");
+      if (at != std::string::npos && key(bone.substr(at + 1)) == k) return bone;
+    }
+  }
   return std::nullopt;
 }
 

@@ -160,6 +160,8 @@ TEST_CASE("ARKit names in every common style bind to their curves") {
   CHECK(rig::conventionalBone({"J_Bip_C_Neck", "J_Bip_C_Head"}, "neck") == "J_Bip_C_Neck");
   CHECK(rig::conventionalBone({"a", "b"}, "head", {{"head", "b"}}) == "b");
   CHECK(!rig::conventionalBone({"Headlight"}, "head"));
+  CHECK(!rig::conventionalBone({"Head_end"}, "head"));
+  CHECK(rig::conventionalBone({"RobotArmature_Neck"}, "neck") == "RobotArmature_Neck");
 }
 
 TEST_CASE("takes on RobotExpressive keep its 14 animations and drive its Head and Neck") {
@@ -420,6 +422,75 @@ TEST_CASE("the default head's 52 ARKit morph targets each move it and JawOpen op
     }
     INFO(name);
     CHECK(most > 0.001f);
+  }
+}
+
+namespace {
+
+struct Bounds {
+  glm::dvec3 lo{1e9}, hi{-1e9};
+};
+Bounds boundsOf(const character::Character& c) {
+  Bounds b;
+  for (const auto& part : c.parts) {
+    for (const auto& v : part.vertices) {
+      b.lo = glm::min(b.lo, glm::dvec3(v.position_m));
+      b.hi = glm::max(b.hi, glm::dvec3(v.position_m));
+    }
+  }
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "RobotExpressive as FBX and Collada (written by Blender) loads in metres, +Y up, and exports "
+    "as glb") {
+  test::TempDir dir;
+  std::string output;
+  const int status = test::run(
+      "blender -b --factory-startup --python-exit-code 1 --python-expr \"import bpy, numpy; "
+      "numpy.bool = bool; bpy.ops.wm.read_factory_settings(use_empty=True); "
+      "bpy.ops.import_scene.gltf(filepath='" +
+          robot().string() +
+          "'); "
+          "bpy.ops.export_scene.fbx(filepath='" +
+          (dir / "robot.fbx").string() +
+          "', add_leaf_bones=False); "
+          "bpy.ops.wm.collada_export(filepath='" +
+          (dir / "robot.dae").string() + "')\"",
+      output, dir);
+  INFO(output);
+  REQUIRE(status == 0);
+  const character::LoadedCharacter glb = character::loadCharacter(robot());
+  const Bounds want = boundsOf(glb.character);
+  const rig::RigProfile rig = defaultRig();
+  for (const char* name : {"robot.fbx", "robot.dae"}) {
+    INFO(name);
+    const character::LoadedCharacter c = character::loadCharacter(dir / name);
+    INFO(c.brief());
+    for (const auto& n : c.notes) INFO(n);
+    CHECK(c.skinned);
+    CHECK(rig::conventionalBone(c.boneNames(), "head"));
+    CHECK(rig::conventionalBone(c.boneNames(), "neck"));
+    if (std::string(name) == "robot.fbx") {
+      // The same size and place: metres, +Y up, facing +Z, within 2 % of the robot's 4.4 m
+      // height (Blender's FBX writes its rest pose, the glb binds through inverse bind matrices).
+      const Bounds got = boundsOf(c.character);
+      for (int axis = 0; axis < 3; ++axis) {
+        CHECK(got.lo[axis] == Approx(want.lo[axis]).margin(0.09));
+        CHECK(got.hi[axis] == Approx(want.hi[axis]).margin(0.09));
+      }
+      const auto morphs = c.morphNames();
+      CHECK(std::find(morphs.begin(), morphs.end(), "Surprised") != morphs.end());
+    }
+    const auto targets = rig::bindCharacter(rig, c.boneNames(), c.morphNames(), {}, "rig", name);
+    const auto on = exporter::evaluateTake(c, targets, rig, test::syntheticTake("line_001"));
+    writeBytes(dir / (std::string(name) + ".glb"), exporter::encodeCharacterGlb(c, {on}));
+    std::string report;
+    test::validateGltf(dir / (std::string(name) + ".glb"), report, dir);
+    INFO(report);
+    CHECK(report.find("errors 0 ") != std::string::npos);
   }
 }
 
