@@ -30,6 +30,10 @@ TakeTracks toTracks(const runtime::Animation& animation, const runtime::Take& ta
     out.bones.push_back(std::move(track));
   }
   for (const glm::quat& q : take.head_rotations) out.head_rotations.emplace_back(glm::dquat(q));
+  for (std::size_t m = 0; m < animation.morphs.size() && m < take.morph_weights.size(); ++m) {
+    out.morphs.push_back({animation.morphs[m], std::vector<double>(take.morph_weights[m].begin(),
+                                                                   take.morph_weights[m].end())});
+  }
   return out;
 }
 
@@ -68,7 +72,8 @@ ExportSummary exportAnimation(const ExportRequest& request) {
     summary.samples += take->sampleCount();
   }
   summary.takes = tracks.size();
-  const character::Character head = character::makeDefaultHead();
+  // An animation with morph weights (ARKit names) goes onto the head with its ARKit morphs.
+  const character::Character head = character::makeDefaultHead({36, !animation.morphs.empty()});
   switch (request.format) {
     case ExportFormat::glb: {
       GltfOptions options;

@@ -159,7 +159,7 @@ CharacterTake evaluateTake(const character::LoadedCharacter& loaded,
     for (const rig::SourceTerm& term : t.terms) {
       std::vector<double> values(samples, 0.0);
       if (term.source.rfind(rig::kArkitSource, 0) == 0) {
-        if (curves.empty()) curves = liveLinkValues(take, arkit);
+        if (curves.empty()) curves = liveLinkValues(take, arkit);  // (cheap next to the export)
         const std::string name = term.source.substr(std::string(rig::kArkitSource).size());
         const auto it = std::find(arkit_names.begin(), arkit_names.end(), name);
         if (it == arkit_names.end()) {
@@ -167,7 +167,12 @@ CharacterTake evaluateTake(const character::LoadedCharacter& loaded,
                            "', which is not an ARKit curve");
         }
         const auto column = static_cast<std::size_t>(it - arkit_names.begin());
-        for (std::size_t s = 0; s < samples; ++s) values[s] = curves[s][column];
+        // The take's own weights for that curve (an animation file with morph weights) win.
+        const auto own = std::find_if(take.morphs.begin(), take.morphs.end(),
+                                      [&](const MorphTrack& m) { return m.morph == name; });
+        for (std::size_t s = 0; s < samples; ++s) {
+          values[s] = own != take.morphs.end() ? own->weights[s] : curves[s][column];
+        }
       } else {
         auto& cached = axes[term.source];
         if (cached.empty()) cached = markerAxis(rig, take, term.source, where);
@@ -531,6 +536,10 @@ TakeTracks toTracks(const runtime::Animation& animation, const runtime::Take& ta
     out.bones.push_back(std::move(track));
   }
   for (const glm::quat& q : take.head_rotations) out.head_rotations.emplace_back(glm::dquat(q));
+  for (std::size_t m = 0; m < animation.morphs.size() && m < take.morph_weights.size(); ++m) {
+    out.morphs.push_back({animation.morphs[m], std::vector<double>(take.morph_weights[m].begin(),
+                                                                   take.morph_weights[m].end())});
+  }
   return out;
 }
 

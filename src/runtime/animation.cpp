@@ -34,6 +34,13 @@ int Animation::findBone(const std::string& name) const {
   return -1;
 }
 
+int Animation::findMorph(const std::string& name) const {
+  for (std::size_t i = 0; i < morphs.size(); ++i) {
+    if (morphs[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
 const Take* Animation::findTake(const std::string& name) const {
   for (const auto& take : takes) {
     if (take.name == name) return &take;
@@ -73,6 +80,13 @@ Result Animation::check() const {
         (bone.channels & ~(kRotation | kTranslation)) != 0) {
       return invalid("bone '" + bone.name + "' has channel flags " + std::to_string(bone.channels) +
                      "; use rotation (1), translation (2) or both");
+    }
+  }
+  std::set<std::string> morph_names;
+  for (const auto& name : morphs) {
+    if (name.empty() || name.size() > 0xffff) return invalid("a morph target has no name");
+    if (!morph_names.insert(name).second) {
+      return invalid("morph target '" + name + "' appears twice; names must be unique");
     }
   }
   std::set<std::string> take_names;
@@ -117,6 +131,22 @@ Result Animation::check() const {
         if (!finite(take.translations[b][i])) {
           return invalid(where + ", bone '" + bone.name + "': translation " + std::to_string(i) +
                          " is not finite");
+        }
+      }
+    }
+    if (take.morph_weights.size() != morphs.size()) {
+      return invalid(where + " has weights for " + std::to_string(take.morph_weights.size()) +
+                     " morph targets, the animation has " + std::to_string(morphs.size()));
+    }
+    for (std::size_t m = 0; m < morphs.size(); ++m) {
+      if (take.morph_weights[m].size() != n) {
+        return invalid(where + ", morph target '" + morphs[m] +
+                       "': " + std::to_string(take.morph_weights[m].size()) + " weights for " +
+                       std::to_string(n) + " samples");
+      }
+      for (float w : take.morph_weights[m]) {
+        if (!std::isfinite(w)) {
+          return invalid(where + ", morph target '" + morphs[m] + "': a weight is not finite");
         }
       }
     }
@@ -223,6 +253,14 @@ glm::quat sampleHead(const Take& take, double time_ms, SampleCursor* cursor,
   const Segment s = locate(take.times_ms, time_ms, cursor);
   if (s.i0 == s.i1) return take.head_rotations[s.i0];
   return interpolate(take.head_rotations[s.i0], take.head_rotations[s.i1], s.alpha, interpolation);
+}
+
+float sampleMorph(const Take& take, std::size_t morph, double time_ms, SampleCursor* cursor) {
+  if (morph >= take.morph_weights.size() || take.morph_weights[morph].empty()) return 0.0f;
+  const std::vector<float>& w = take.morph_weights[morph];
+  const Segment s = locate(take.times_ms, time_ms, cursor);
+  if (s.i0 == s.i1) return w[s.i0];
+  return w[s.i0] + (w[s.i1] - w[s.i0]) * s.alpha;
 }
 
 Pose makePose(const Animation& animation) {

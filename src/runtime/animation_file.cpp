@@ -177,7 +177,8 @@ Result encodeAnimation(const Animation& animation, std::vector<std::uint8_t>& by
   bytes.clear();
   Writer w(bytes);
   for (char c : kAnimationMagic) w.u8(static_cast<std::uint8_t>(c));
-  w.u32(kAnimationFormatVersion);
+  const bool morphs = !animation.morphs.empty();
+  w.u32(morphs ? kAnimationFormatVersion : kAnimationFormatVersionBonesOnly);
   w.u32(static_cast<std::uint32_t>(kHeaderSize));
   w.u64(0);  // file size, patched below
   w.u32(static_cast<std::uint32_t>(animation.bones.size()));
@@ -186,6 +187,11 @@ Result encodeAnimation(const Animation& animation, std::vector<std::uint8_t>& by
     w.name(bone.name);
     w.u8(bone.channels);
     w.u8(0);
+  }
+  if (morphs) {
+    // Version 2: the morph target names after the bones.
+    w.u32(static_cast<std::uint32_t>(animation.morphs.size()));
+    for (const auto& name : animation.morphs) w.name(name);
   }
   for (const auto& take : animation.takes) {
     const std::size_t n = take.times_ms.size();
@@ -206,6 +212,9 @@ Result encodeAnimation(const Animation& animation, std::vector<std::uint8_t>& by
       }
     }
     writeQuats(w, take.head_rotations);
+    for (const auto& weights : take.morph_weights) {
+      for (float v : weights) w.f32(v);
+    }
   }
   w.patchU64(16, bytes.size() + kChecksumSize);
   w.u32(crc32().compute(bytes.data(), bytes.size()));
@@ -224,11 +233,12 @@ Result decodeAnimation(const std::uint8_t* data, std::size_t size, Animation& an
   header.unsignedLe(8);
   const std::uint32_t version = header.u32();
   if (!header.ok()) return corrupt(source, "the header is cut short");
-  if (version != kAnimationFormatVersion) {
+  if (version != kAnimationFormatVersion && version != kAnimationFormatVersionBonesOnly) {
     return Result::failure(
         ErrorCode::unsupported_version,
         source + ": animation format version " + std::to_string(version) +
-            ", this runtime reads version " + std::to_string(kAnimationFormatVersion) +
+            ", this runtime reads versions " + std::to_string(kAnimationFormatVersionBonesOnly) +
+            " to " + std::to_string(kAnimationFormatVersion) +
             "; export the animation again with a matching Ilme, or update the runtime");
   }
   const std::uint32_t header_size = header.u32();
@@ -258,6 +268,12 @@ Result decodeAnimation(const std::uint8_t* data, std::size_t size, Animation& an
     bone.channels = in.u8();
     in.u8();
   }
+  if (version >= 2) {
+    const std::uint32_t morph_count = in.u32();
+    if (!in.ok() || morph_count > body / 4) return corrupt(source, "bad morph target count");
+    loaded.morphs.resize(morph_count);
+    for (auto& name : loaded.morphs) name = in.name();
+  }
   loaded.takes.resize(take_count);
   for (auto& take : loaded.takes) {
     take.name = in.name();
@@ -285,6 +301,12 @@ Result decodeAnimation(const std::uint8_t* data, std::size_t size, Animation& an
       }
     }
     if (flags & kTakeHasHead) readQuats(in, take.head_rotations, n);
+    take.morph_weights.resize(loaded.morphs.size());
+    for (auto& weights : take.morph_weights) {
+      if (!in.ok()) break;
+      weights.resize(n);
+      in.words(weights.data(), n);
+    }
     if (!in.ok()) return corrupt(source, "take '" + take.name + "' is cut short");
   }
   if (!in.ok()) return corrupt(source, "cut short");

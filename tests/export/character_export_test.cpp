@@ -394,6 +394,46 @@ TEST_CASE("ilme export --character writes the takes onto a file or the ARKit def
   CHECK(!std::filesystem::exists(dir / "bad.fbx"));
 }
 
+TEST_CASE("an animation file's own morph weights (format version 2) win over the estimated curve") {
+  test::TempDir dir;
+  runtime::Animation a;
+  a.bones = {{"jaw", runtime::kRotation}};
+  a.morphs = {"JawOpen"};
+  runtime::Take t;
+  t.name = "line_001";
+  t.rotations.resize(1);
+  t.translations.resize(1);
+  t.morph_weights.resize(1);
+  for (int i = 0; i < 10; ++i) {
+    t.times_ms.push_back(i * 40);
+    t.rotations[0].push_back(glm::quat(quatFromEuler({0, 20.0, 0})));  // estimates 0.8
+    t.morph_weights[0].push_back(0.05f * static_cast<float>(i));
+  }
+  a.takes.push_back(t);
+  const std::string anim = (dir / "m.ilmeanim").string();
+  REQUIRE(runtime::saveAnimation(a, anim).ok());
+  std::string out;
+  REQUIRE(test::run(std::string("'") + ILME_BINARY + "' export '" + anim +
+                        "' --character default -o '" + (dir / "head.glb").string() + "'",
+                    out, dir) == 0);
+  const ReadBack head = readBack(dir / "head.glb");
+  const tinygltf::Value& names = head.model.meshes[0].extras.Get("targetNames");
+  std::size_t jaw_open = 52;
+  for (std::size_t i = 0; i < names.ArrayLen(); ++i) {
+    if (names.Get(static_cast<int>(i)).Get<std::string>() == "JawOpen") jaw_open = i;
+  }
+  REQUIRE(jaw_open < 52);
+  const std::vector<float> weights =
+      head.channel(head.model.animations.at(0), head.node("ilme_default_head"), "weights");
+  REQUIRE(weights.size() == 10 * 52);
+  for (int i = 0; i < 10; ++i) CHECK(weights[i * 52 + jaw_open] == Approx(0.05 * i).margin(1e-6));
+  // The plain glb export puts them on the default head with its ARKit morphs.
+  REQUIRE(test::run(std::string("'") + ILME_BINARY + "' export '" + anim + "' -o '" +
+                        (dir / "plain.glb").string() + "'",
+                    out, dir) == 0);
+  CHECK(readBack(dir / "plain.glb").model.meshes[0].primitives[0].targets.size() == 52);
+}
+
 TEST_CASE("the default head's 52 ARKit morph targets each move it and JawOpen opens the mouth") {
   const character::Character head = character::makeDefaultHead({36, true});
   CHECK(character::defaultHeadMorphNames() == rig::arkitNames());

@@ -104,12 +104,12 @@ TEST_CASE("the file starts with the magic, the version and its own size, little-
 
 TEST_CASE("a file of another format version is refused with its version in the message") {
   auto bytes = encoded(sampleAnimation());
-  bytes[8] = 2;
+  bytes[8] = 3;
   Animation animation;
   const Result result = decodeAnimation(bytes.data(), bytes.size(), animation, "walk.ilmeanim");
   CHECK(result.code == ErrorCode::unsupported_version);
-  CHECK_THAT(result.message, Catch::Contains("walk.ilmeanim") && Catch::Contains("version 2") &&
-                                 Catch::Contains("reads version 1"));
+  CHECK_THAT(result.message, Catch::Contains("walk.ilmeanim") && Catch::Contains("version 3") &&
+                                 Catch::Contains("reads versions 1 to 2"));
   CHECK(animation.takes.empty());
 }
 
@@ -204,4 +204,42 @@ TEST_CASE("an animation that breaks a rule is not written and the rule is named"
   ilme::test::TempDir dir;
   CHECK(saveAnimation(a, (dir / "bad.ilmeanim").string()).code == ErrorCode::invalid_data);
   CHECK_FALSE(std::filesystem::exists(dir / "bad.ilmeanim"));
+}
+
+TEST_CASE("morph target weights round trip as format version 2; bones only stays version 1") {
+  Animation animation = sampleAnimation();
+  auto bones_only = encoded(animation);
+  CHECK(bones_only[8] == 1);
+  animation.morphs = {"JawOpen", "MouthSmileLeft"};
+  for (auto& take : animation.takes) {
+    take.morph_weights.assign(2, std::vector<float>(take.times_ms.size()));
+    for (std::size_t i = 0; i < take.times_ms.size(); ++i) {
+      take.morph_weights[0][i] = 0.1f * static_cast<float>(i);
+      take.morph_weights[1][i] = 1.0f - 0.05f * static_cast<float>(i);
+    }
+  }
+  const auto bytes = encoded(animation);
+  CHECK(bytes[8] == 2);
+  Animation loaded;
+  REQUIRE(decodeAnimation(bytes.data(), bytes.size(), loaded, "m.ilmeanim").ok());
+  CHECK(loaded.morphs == animation.morphs);
+  CHECK(loaded.findMorph("MouthSmileLeft") == 1);
+  REQUIRE(loaded.takes.size() == animation.takes.size());
+  CHECK(loaded.takes[0].morph_weights == animation.takes[0].morph_weights);
+  // Linear between samples, the ends held.
+  const Take& take = loaded.takes[0];
+  const double mid = 0.5 * (take.times_ms[0] + take.times_ms[1]);
+  CHECK(sampleMorph(take, 0, mid) == Approx(0.05f));
+  CHECK(sampleMorph(take, 0, -100.0) == Approx(0.0f));
+  CHECK(sampleMorph(take, 7, mid) == 0.0f);
+  // The bones-only file still loads, with no morph targets.
+  Animation old;
+  REQUIRE(decodeAnimation(bones_only.data(), bones_only.size(), old, "old.ilmeanim").ok());
+  CHECK(old.morphs.empty());
+  // A take with the wrong number of weights is refused naming the morph target.
+  animation.takes[0].morph_weights[1].pop_back();
+  std::vector<std::uint8_t> out;
+  const Result bad = encodeAnimation(animation, out);
+  CHECK(bad.code == ErrorCode::invalid_data);
+  CHECK_THAT(bad.message, Catch::Contains("MouthSmileLeft"));
 }

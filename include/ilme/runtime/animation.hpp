@@ -38,8 +38,10 @@
 
 namespace ilme::runtime {
 
-// The file format's version this library writes and the only one it reads.
-constexpr std::uint32_t kAnimationFormatVersion = 1;
+// The file format's newest version: 2 adds morph target weights (Animation::morphs). An animation
+// without morph weights is written as version 1, byte for byte as before; both are read.
+constexpr std::uint32_t kAnimationFormatVersion = 2;
+constexpr std::uint32_t kAnimationFormatVersionBonesOnly = 1;
 // The file's first eight bytes.
 constexpr char kAnimationMagic[8] = {'I', 'L', 'M', 'E', 'A', 'N', 'I', 'M'};
 
@@ -106,6 +108,9 @@ struct Take {
   std::vector<std::vector<glm::vec3>> translations;
   // world_from_head per sample, or empty when the take has no head rotation.
   std::vector<glm::quat> head_rotations;
+  // Per morph target (Animation::morphs order), times_ms.size() weights (0..1 usually); empty
+  // when the animation has no morph targets.
+  std::vector<std::vector<float>> morph_weights;
 
   std::size_t sampleCount() const { return times_ms.size(); }
   bool hasHeadRotation() const { return !head_rotations.empty(); }
@@ -115,7 +120,12 @@ struct Take {
 
 struct Animation {
   std::vector<BoneInfo> bones;
+  // Morph target names (format version 2), e.g. the ARKit "JawOpen"; empty for bones only.
+  std::vector<std::string> morphs;
   std::vector<Take> takes;
+
+  // The morph target's index, or -1.
+  int findMorph(const std::string& name) const;
 
   // The bone's index, or -1 when the animation has no such bone.
   int findBone(const std::string& name) const;
@@ -148,6 +158,11 @@ void sample(const Take& take, double time_ms, BoneTransform* out, std::size_t bo
 // The head rotation at `time_ms` (identity when the take has none).
 glm::quat sampleHead(const Take& take, double time_ms, SampleCursor* cursor = nullptr,
                      RotationInterpolation interpolation = RotationInterpolation::nlerp);
+
+// Morph target `morph`'s weight at `time_ms` (linear between samples, ends held); 0 when the
+// take has no weights for it.
+float sampleMorph(const Take& take, std::size_t morph, double time_ms,
+                  SampleCursor* cursor = nullptr);
 
 // A whole pose, for callers who prefer a ready buffer: make it once (allocates), sample into it
 // every frame (does not).
