@@ -39,3 +39,10 @@ endforeach()
 if(TARGET test_studio)
   target_link_libraries(test_studio PRIVATE Qt6::Test)
 endif()
+
+# The export-onto-character tests read the written .glb back with tinygltf (an independent
+# reader).
+if(TARGET test_export)
+  find_package(TinyGLTF REQUIRED)
+  target_link_libraries(test_export PRIVATE TinyGLTF::TinyGLTF)
+endif()
