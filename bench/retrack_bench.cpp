@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "capture_truth.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/corrections.hpp"
 #include "ilme/markers/detect_video.hpp"
@@ -35,19 +36,6 @@ namespace {
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::array<std::int64_t, 3> calibrationTimes(const fs::path& capture_json) {
-  QFile file(QString::fromStdString(capture_json.string()));
-  if (!file.open(QIODevice::ReadOnly)) throw InputError(capture_json.string() + ": cannot read");
-  const QJsonObject cal =
-      QJsonDocument::fromJson(file.readAll()).object()["calibration"].toObject();
-  std::array<std::int64_t, 3> t{};
-  const char* names[3] = {"neutral", "min", "max"};
-  for (int i = 0; i < 3; ++i) {
-    t[i] = static_cast<std::int64_t>(cal[names[i]].toObject()["frame_time_ms"].toDouble());
-  }
-  return t;
 }
 
 }  // namespace
@@ -72,7 +60,7 @@ int main(int argc, char** argv) {
   if (!fs::exists(detections)) detectVideoToCsv(video, detections, DetectVideoOptions{});
   CalibrateVideoOptions cal;
   cal.layout = defaultMarkerLayout();
-  cal.times_ms = calibrationTimes(dir / "truth" / "capture.json");
+  cal.times_ms = bench::calibrationTimes(dir / "truth" / "capture.json");
   const Calibration calibration = calibrateVideo(video, cal);
   const std::vector<FrameCandidates> frames = readDetectionsCsv(detections);
   const Clip tracks = trackFrames(calibration, frames, {}, Progress{}, nullptr);

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "capture_truth.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/detect_video.hpp"
 #include "ilme/markers/detections_csv.hpp"
@@ -133,19 +134,6 @@ void printTable(const char* title, const std::vector<std::string>& ids,
       total.right ? total.sum_dy / double(total.right) : 0.0);
 }
 
-std::array<std::int64_t, 3> calibrationTimes(const fs::path& capture_json) {
-  QFile file(QString::fromStdString(capture_json.string()));
-  if (!file.open(QIODevice::ReadOnly)) throw InputError(capture_json.string() + ": cannot read");
-  const QJsonObject cal =
-      QJsonDocument::fromJson(file.readAll()).object()["calibration"].toObject();
-  std::array<std::int64_t, 3> t{};
-  const char* names[3] = {"neutral", "min", "max"};
-  for (int i = 0; i < 3; ++i) {
-    t[i] = static_cast<std::int64_t>(cal[names[i]].toObject()["frame_time_ms"].toDouble());
-  }
-  return t;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -226,7 +214,7 @@ int main(int argc, char** argv) {
       }
       CalibrateVideoOptions cal;
       cal.layout = defaultMarkerLayout();
-      cal.times_ms = calibrationTimes(dir / "truth" / "capture.json");
+      cal.times_ms = bench::calibrationTimes(dir / "truth" / "capture.json");
       Calibration calibration;
       try {
         calibration = calibrateVideo(video, cal);
