@@ -11,6 +11,7 @@ foreach(source IN LISTS bench_sources)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
   target_link_libraries(${name} PRIVATE ${bench_layers})
-  target_compile_definitions(${name} PRIVATE ILME_BENCH_DATA="${ILME_SHARED_DATA_DIR}")
+  target_compile_definitions(${name} PRIVATE ILME_BENCH_DATA="${ILME_SHARED_DATA_DIR}"
+                                             ILME_SOURCE_TESTS="${PROJECT_SOURCE_DIR}/tests")
   ilme_warnings(${name})
 endforeach()

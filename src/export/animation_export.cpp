@@ -10,9 +10,7 @@ std::string ExportSummary::brief() const {
          " samples; " + detail;
 }
 
-namespace {
-
-TakeTracks toTracks(const runtime::Animation& animation, const runtime::Take& take) {
+TakeTracks tracksFromAnimation(const runtime::Animation& animation, const runtime::Take& take) {
   TakeTracks out;
   out.name = take.name;
   out.times_ms.assign(take.times_ms.begin(), take.times_ms.end());
@@ -36,8 +34,6 @@ TakeTracks toTracks(const runtime::Animation& animation, const runtime::Take& ta
   }
   return out;
 }
-
-}  // namespace
 
 ExportSummary exportAnimation(const ExportRequest& request) {
   runtime::Animation animation;
@@ -68,7 +64,7 @@ ExportSummary exportAnimation(const ExportRequest& request) {
   std::vector<TakeTracks> tracks;
   ExportSummary summary;
   for (const runtime::Take* take : takes) {
-    tracks.push_back(toTracks(animation, *take));
+    tracks.push_back(tracksFromAnimation(animation, *take));
     summary.samples += take->sampleCount();
   }
   summary.takes = tracks.size();

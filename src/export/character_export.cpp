@@ -517,34 +517,6 @@ std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& l
   return bytes;
 }
 
-namespace {
-
-TakeTracks toTracks(const runtime::Animation& animation, const runtime::Take& take) {
-  TakeTracks out;
-  out.name = take.name;
-  out.times_ms.assign(take.times_ms.begin(), take.times_ms.end());
-  for (std::size_t b = 0; b < animation.bones.size(); ++b) {
-    BoneTrack track;
-    track.bone = animation.bones[b].name;
-    if (b < take.rotations.size()) {
-      for (const glm::quat& q : take.rotations[b]) track.rotations.emplace_back(glm::dquat(q));
-    }
-    if (b < take.translations.size()) {
-      for (const glm::vec3& t : take.translations[b])
-        track.translations_m.emplace_back(glm::dvec3(t));
-    }
-    out.bones.push_back(std::move(track));
-  }
-  for (const glm::quat& q : take.head_rotations) out.head_rotations.emplace_back(glm::dquat(q));
-  for (std::size_t m = 0; m < animation.morphs.size() && m < take.morph_weights.size(); ++m) {
-    out.morphs.push_back({animation.morphs[m], std::vector<double>(take.morph_weights[m].begin(),
-                                                                   take.morph_weights[m].end())});
-  }
-  return out;
-}
-
-}  // namespace
-
 CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request) {
   std::string ext = request.output.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -570,7 +542,7 @@ CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request
   std::vector<CharacterTake> takes;
   for (const runtime::Take& take : animation.takes) {
     if (!request.take.empty() && take.name != request.take) continue;
-    takes.push_back(evaluateTake(character, targets, rig, toTracks(animation, take)));
+    takes.push_back(evaluateTake(character, targets, rig, tracksFromAnimation(animation, take)));
   }
   if (takes.empty()) {
     std::string names;

@@ -1,9 +1,14 @@
 #include "ilme/preview/take_render.hpp"
 
 #include <cmath>
+#include <optional>
 
+#include "ilme/export/take_tracks.hpp"
 #include "ilme/media/audio_track.hpp"
 #include "ilme/media/video_writer.hpp"
+#include "ilme/model/assets.hpp"
+#include "ilme/preview/character_take.hpp"
+#include "ilme/rig/bindings.hpp"
 #include "ilme/runtime/animation.hpp"
 
 namespace ilme::preview {
@@ -14,6 +19,12 @@ Status TakeRenderOptions::validate() const {
     return Status::invalid("size is " + std::to_string(view.width_px) + "x" +
                            std::to_string(view.height_px) + ", both must be even for H.264");
   }
+  if (!model.empty() && !character.empty()) {
+    return Status::invalid("give a model or a character, not both");
+  }
+  if (!rig.empty() && character.empty()) {
+    return Status::invalid("a rig profile is for a character; give the character too");
+  }
   if (!(fps >= 0.0 && fps <= 240.0)) {
     return Status::invalid("fps is " + std::to_string(fps) + ", must be 0 (the take's) to 240");
   }
@@ -21,10 +32,33 @@ Status TakeRenderOptions::validate() const {
 }
 
 std::string TakeRenderSummary::brief() const {
-  return std::to_string(frames) + " frames, " + std::to_string(duration_ms) + " ms" +
-         (audio_samples > 0 ? ", " + std::to_string(audio_samples) + " audio samples"
-                            : ", no audio");
+  std::string out =
+      std::to_string(frames) + " frames, " + std::to_string(duration_ms) + " ms" +
+      (audio_samples > 0 ? ", " + std::to_string(audio_samples) + " audio samples" : ", no audio");
+  if (bone_targets + morph_targets > 0) {
+    out += "; on the character " + std::to_string(bone_targets) + " bones and " +
+           std::to_string(morph_targets) + " morph targets";
+  }
+  for (const std::string& n : notes) out += "\n  note: " + n;
+  return out;
 }
+
+namespace {
+
+// The runtime's pose as the renderer's bone slots (the head sensors on the head bone when folded).
+void setBonePoses(const runtime::Animation& animation, const runtime::Pose& pose, bool fold_head,
+                  int head_slot, std::vector<character::BonePose>& bone_poses) {
+  for (std::size_t b = 0; b < animation.bones.size(); ++b) {
+    bone_poses[b].rotation = glm::dquat(pose.bones[b].rotation);
+    bone_poses[b].translation_m = glm::dvec3(pose.bones[b].translation);
+  }
+  if (fold_head) {
+    bone_poses[static_cast<std::size_t>(head_slot)].rotation =
+        bone_poses[static_cast<std::size_t>(head_slot)].rotation * glm::dquat(pose.head);
+  }
+}
+
+}  // namespace
 
 TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
                              const std::string& take_name, const std::filesystem::path& output,
@@ -40,9 +74,33 @@ TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
     throw InputError(animation_path.string() + ": no take '" + take_name + "'; the file has " +
                      (names.empty() ? "no takes" : names));
   }
-  std::unique_ptr<HeadRenderer> renderer =
-      options.model.empty() ? std::make_unique<HeadRenderer>(options.view)
-                            : std::make_unique<HeadRenderer>(options.view, options.model);
+  // On a character: the take evaluated once into its channels, the renderer framed on its head.
+  std::optional<character::LoadedCharacter> on_character;
+  exporter::CharacterTake character_take;
+  std::unique_ptr<HeadRenderer> renderer;
+  TakeRenderSummary summary;
+  if (!options.character.empty()) {
+    on_character = loadCharacterOrDefault(options.character);
+    const std::filesystem::path rig_path =
+        options.rig.empty() ? assetPath("rigs/default.json") : options.rig;
+    const rig::RigProfile rig = rig::readRigProfile(rig_path);
+    const std::vector<rig::CharacterTarget> targets =
+        rig::bindCharacter(rig, on_character->boneNames(), on_character->morphNames(),
+                           on_character->humanoid, rig_path.string(), options.character.string());
+    character_take = exporter::evaluateTake(*on_character, targets, rig,
+                                            exporter::tracksFromAnimation(animation, *take));
+    summary.bone_targets = character_take.bones.size();
+    summary.morph_targets = character_take.morphs.size();
+    summary.notes = on_character->notes;
+    renderer = std::make_unique<HeadRenderer>(options.view, on_character->character,
+                                              headBoneOf(*on_character));
+    renderer->bindBones(on_character->boneNames());
+    renderer->frame();
+    for (const std::string& note : renderer->notes()) summary.notes.push_back(note);
+  } else {
+    renderer = options.model.empty() ? std::make_unique<HeadRenderer>(options.view)
+                                     : std::make_unique<HeadRenderer>(options.view, options.model);
+  }
   std::vector<std::string> bones;
   for (const runtime::BoneInfo& b : animation.bones) bones.push_back(b.name);
   // The head sensors' rotation goes on the head bone when no neck or head channel carries it.
@@ -60,7 +118,7 @@ TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
     head_slot = static_cast<int>(bones.size());
     bones.push_back("head");
   }
-  renderer->bindBones(bones);
+  if (!on_character) renderer->bindBones(bones);
 
   const std::int64_t duration_ms = take->durationMs();
   double fps = options.fps;
@@ -104,16 +162,16 @@ TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
   for (std::int64_t f = 0; f < frames; ++f) {
     progress.checkCancelled();
     const double t_ms = static_cast<double>(f) * 1000.0 / fps;
-    runtime::sample(*take, t_ms, pose, &cursor);
-    for (std::size_t b = 0; b < animation.bones.size(); ++b) {
-      bone_poses[b].rotation = glm::dquat(pose.bones[b].rotation);
-      bone_poses[b].translation_m = glm::dvec3(pose.bones[b].translation);
+    if (on_character) {
+      const CharacterFrame at =
+          characterFrameAt(on_character->character.skeleton, character_take, t_ms);
+      renderer->setPose(at.bones);
+      renderer->setMorphWeights(at.weights);
+    } else {
+      runtime::sample(*take, t_ms, pose, &cursor);
+      setBonePoses(animation, pose, fold_head, head_slot, bone_poses);
+      renderer->setPose(bone_poses);
     }
-    if (fold_head) {
-      bone_poses[static_cast<std::size_t>(head_slot)].rotation =
-          bone_poses[static_cast<std::size_t>(head_slot)].rotation * glm::dquat(pose.head);
-    }
-    renderer->setPose(bone_poses);
     const RgbImage image = renderer->render();
     bgr.resize(image.rgb.size());
     for (std::size_t i = 0; i + 2 < image.rgb.size(); i += 3) {
@@ -142,7 +200,6 @@ TakeRenderSummary renderTake(const std::filesystem::path& animation_path,
     audio_written = audio_frames;
   }
   const media::VideoWriteSummary written = writer.finish();
-  TakeRenderSummary summary;
   summary.frames = written.frames;
   summary.duration_ms = written.duration_ms;
   summary.audio_samples = static_cast<std::int64_t>(audio_written);

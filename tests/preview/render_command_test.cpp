@@ -106,3 +106,53 @@ TEST_CASE(
   CHECK(out.find("'shut'") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "p.mp4"));
 }
+
+TEST_CASE("ilme render --character default opens the head's mouth by its JawOpen morph target") {
+  test::TempDir dir;
+  REQUIRE(runtime::saveAnimation(jawTake(), (dir / "a.ilmeanim").string()).ok());
+  std::string out;
+  REQUIRE(run(std::string("'") + ILME_BINARY + "' render '" + (dir / "a.ilmeanim").string() +
+                  "' --take open --character default --size 320x240 -o '" +
+                  (dir / "p.mp4").string() + "'",
+              dir, out) == 0);
+  INFO(out);
+  CHECK(out.find("52 morph targets") != std::string::npos);
+  REQUIRE(run("ffmpeg -loglevel error -y -i '" + (dir / "p.mp4").string() +
+                  "' -f rawvideo -pix_fmt rgb24 '" + (dir / "p.rgb").string() + "'",
+              dir, out) == 0);
+  const std::string video = test::readText(dir / "p.rgb");
+  REQUIRE(video.size() == 25u * 320 * 240 * 3);
+  // The same view as the command's: the ARKit head framed on its head bone.
+  preview::RenderOptions view;
+  view.width_px = 320;
+  view.height_px = 240;
+  character::DefaultHeadOptions options;
+  options.arkit_morphs = true;
+  preview::HeadRenderer renderer(view, character::makeDefaultHead(options), "head");
+  renderer.frame();
+  renderer.render();
+  const auto mouth = *renderer.pixelOf({0.0, 0.128, 0.10});
+  const auto forehead = *renderer.pixelOf({0.0, 0.26, 0.09});
+  CHECK(meanDifference(video, 0, 10, mouth[0], mouth[1], 3, 320) < 3.0);   // shut: still
+  CHECK(meanDifference(video, 0, 24, mouth[0], mouth[1], 3, 320) > 15.0);  // open: changed
+  CHECK(meanDifference(video, 0, 24, forehead[0], forehead[1], 3, 320) < 3.0);
+}
+
+TEST_CASE("ilme render refuses a character file that is not a model, with no output") {
+  test::TempDir dir;
+  REQUIRE(runtime::saveAnimation(jawTake(), (dir / "a.ilmeanim").string()).ok());
+  test::writeText(dir / "notes.glb", "this is not a model\n");
+  std::string out;
+  CHECK(run(std::string("'") + ILME_BINARY + "' render '" + (dir / "a.ilmeanim").string() +
+                "' --take open --character '" + (dir / "notes.glb").string() + "' -o '" +
+                (dir / "p.mp4").string() + "'",
+            dir, out) == 1);
+  CHECK(out.find("notes.glb") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "p.mp4"));
+  CHECK(run(std::string("'") + ILME_BINARY + "' render '" + (dir / "a.ilmeanim").string() +
+                "' --take open --character default --model m.b3d -o '" + (dir / "p.mp4").string() +
+                "'",
+            dir, out) == 2);
+  CHECK(out.find("not both") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "p.mp4"));
+}

@@ -16,6 +16,11 @@
 #include "ilme/character/character.hpp"
 #include "ilme/model/status.hpp"
 
+namespace ilme::runtime {
+struct Animation;
+struct Take;
+}  // namespace ilme::runtime
+
 namespace ilme::exporter {
 
 struct BoneTrack {
@@ -44,6 +49,10 @@ struct TakeTracks {
   // Times increasing, channel sizes equal to the sample count, values finite, names unique.
   Status validate() const;
 };
+
+// One take of a loaded animation file as tracks: its bones in the file's order, its head-sensor
+// rotations and its morph weights (a version 2 file's).
+TakeTracks tracksFromAnimation(const runtime::Animation& animation, const runtime::Take& take);
 
 // The bone names of a take, in its order.
 std::vector<std::string> boneNames(const TakeTracks& take);

@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ilme/character/character.hpp"
@@ -53,6 +54,16 @@ class HeadRenderer {
   // A skinned model file Irrlicht loads (.b3d, .x, .ms3d). Throws InputError naming the file when
   // it does not load or has no joints.
   HeadRenderer(const RenderOptions& options, const std::filesystem::path& model);
+  // A Character (an imported one, character/import.hpp, or the default head with its ARKit
+  // morphs) turned into an Irrlicht mesh in memory and skinned on the CPU: before a render that
+  // follows a change of pose or weights, the active morph targets (weights not 0) are added to the
+  // rest shape, then every vertex is skinned (character::morphedPositions, skinPositions). Base-
+  // colour textures are decoded by Irrlicht (PNG, JPEG); one that does not decode is drawn in its
+  // colour and named in notes(). bounds() looks at the vertices bound mostly to `focus_bone` and
+  // the bones below it (the head, for framing a face), or at all when it is empty or not there.
+  // Throws InputError naming the character when it does not validate or has no triangles.
+  HeadRenderer(const RenderOptions& options, const character::Character& character,
+               const std::string& focus_bone = "");
   ~HeadRenderer();
   HeadRenderer(const HeadRenderer&) = delete;
   HeadRenderer& operator=(const HeadRenderer&) = delete;
@@ -64,17 +75,27 @@ class HeadRenderer {
   void bindBones(const std::vector<std::string>& bone_names);
   // Sets the bound bones relative to rest (same order as bindBones); bones not given stay at rest.
   void setPose(const std::vector<character::BonePose>& bones);
-  // Back to the rest pose.
+  // Back to the rest pose (morph weights are kept).
   void resetPose();
+  // The morph target weights (name, weight; names the character lacks do nothing) for the next
+  // render. A renderer of a model file or of the plain default head has no morph targets.
+  void setMorphWeights(const std::vector<std::pair<std::string, float>>& weights);
+  std::vector<std::string> morphNames() const;
+  // What the renderer could not show (a texture that did not decode), one sentence each.
+  const std::vector<std::string>& notes() const;
 
   // Moves the camera (head frame, m; the vertical field of view in degrees) for the next render.
   // Throws InputError when the position and the target coincide or the field of view is outside
   // 1..170 degrees.
   void setCamera(const glm::dvec3& position_m, const glm::dvec3& target_m, double vertical_fov_deg);
   const RenderOptions& options() const;
+  // Aims the camera at the centre of bounds() from these orbit angles (degrees; 0, 0 looks at the
+  // face from the front), as near as fits the bounds' sphere in the view.
+  void frame(double yaw_deg = 0.0, double pitch_deg = 0.0);
 
   // The model's axis-aligned bounds in the head frame (m), {min, max}: in the rest pose before the
-  // first render, else as skinned by the last render.
+  // first render, else as skinned by the last render (a Character's: as posed now, around its
+  // focus bone).
   std::array<glm::dvec3, 2> bounds() const;
 
   // Renders the current pose.
