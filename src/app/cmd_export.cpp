@@ -18,8 +18,9 @@ int runExport(const QStringList& args) {
   parser.addOption({"all", "export every take (glb and csv)"});
   parser.addOption({"skeleton-only", "glb: the skeleton and animations, no mesh"});
   parser.addOption({"character",
-                    "glb: write the takes onto your own character (.glb, .gltf, .vrm, .fbx, .dae); "
-                    "its bones and ARKit morph targets bind automatically unless --rig has targets",
+                    "write the takes onto your own character (.glb, .gltf, .vrm, .fbx, .dae) or "
+                    "'default': glb, or csv / livelink through its bindings; its bones and ARKit "
+                    "morph targets bind automatically unless --rig has targets",
                     "FILE"});
   parser.addOption(
       {"rig", "with --character: the rig profile (default assets/rigs/default.json)", "FILE"});
@@ -32,8 +33,13 @@ int runExport(const QStringList& args) {
       if (parser.isSet("rig")) request.rig = optionPath(parser, "rig");
       if (!parser.isSet("output")) throw UsageError{"-o FILE (the .glb to write) is required"};
       request.output = optionPath(parser, "output");
-      if (optionString(parser, "format") != "glb") {
-        throw UsageError{"--character writes glb; leave out --format or give --format glb"};
+      const std::string format = optionString(parser, "format");
+      if (format == "csv") {
+        request.format = exporter::CharacterOutput::channel_csv;
+      } else if (format == "livelink") {
+        request.format = exporter::CharacterOutput::livelink;
+      } else if (format != "glb") {
+        throw UsageError{"--character writes glb, csv or livelink; --format is '" + format + "'"};
       }
       if (parser.isSet("skeleton-only")) {
         throw UsageError{"--skeleton-only does not apply with --character"};

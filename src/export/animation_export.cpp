@@ -65,11 +65,13 @@ ExportSummary exportAnimation(const ExportRequest& request) {
   ExportSummary summary;
   for (const runtime::Take* take : takes) {
     tracks.push_back(tracksFromAnimation(animation, *take));
+    // The default head moves by its bones; the file's ARKit weights (which `ilme process` derives
+    // from the same bones) are for a character's morph targets (`--character`, the runtime).
+    tracks.back().morphs.clear();
     summary.samples += take->sampleCount();
   }
   summary.takes = tracks.size();
-  // An animation with morph weights (ARKit names) goes onto the head with its ARKit morphs.
-  const character::Character head = character::makeDefaultHead({36, !animation.morphs.empty()});
+  const character::Character head = character::makeDefaultHead();
   switch (request.format) {
     case ExportFormat::glb: {
       GltfOptions options;

@@ -86,10 +86,13 @@ const CharacterTake::MorphChannel* CharacterTake::findMorph(const std::string& t
 }
 
 std::string CharacterExportSummary::brief() const {
-  std::string out = std::to_string(takes) + (takes == 1 ? " take" : " takes") + " onto " +
-                    std::to_string(bone_targets) + " bones and " + std::to_string(morph_targets) +
-                    " morph targets; " + std::to_string(animations_kept) +
-                    " of the character's own animations kept; " + std::to_string(bytes) + " bytes";
+  std::string out =
+      std::to_string(takes) + (takes == 1 ? " take" : " takes") + " onto " +
+      std::to_string(bone_targets) + " bones and " + std::to_string(morph_targets) +
+      " morph targets; " +
+      (glb ? std::to_string(animations_kept) + " of the character's own animations kept; "
+           : std::string()) +
+      std::to_string(bytes) + " bytes";
   for (const std::string& n : notes) out += "\n  note: " + n;
   return out;
 }
@@ -410,20 +413,7 @@ std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& l
     std::vector<TakeTracks> tracks;
     GltfOptions options;
     options.generator = "Ilme (from " + loaded.path.filename().string() + ")";
-    for (const CharacterTake& take : takes) {
-      TakeTracks t;
-      t.name = take.name;
-      t.times_ms = take.times_ms;
-      for (const auto& b : take.bones) {
-        BoneTrack track;
-        track.bone = loaded.character.skeleton.bones[static_cast<std::size_t>(b.bone)].name;
-        track.rotations = b.deltas;
-        track.translations_m = b.offsets;
-        t.bones.push_back(std::move(track));
-      }
-      for (const auto& m : take.morphs) t.morphs.push_back({m.target, m.weights});
-      tracks.push_back(std::move(t));
-    }
+    for (const CharacterTake& take : takes) tracks.push_back(tracksOnCharacter(loaded, take));
     GltfSummary gltf;
     std::vector<std::uint8_t> bytes = encodeGlb(loaded.character, tracks, options, &gltf);
     summary.takes = takes.size();
@@ -517,11 +507,26 @@ std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& l
   return bytes;
 }
 
+TakeTracks tracksOnCharacter(const character::LoadedCharacter& loaded, const CharacterTake& take) {
+  TakeTracks t;
+  t.name = take.name;
+  t.times_ms = take.times_ms;
+  for (const auto& b : take.bones) {
+    BoneTrack track;
+    track.bone = loaded.character.skeleton.bones[static_cast<std::size_t>(b.bone)].name;
+    track.rotations = b.deltas;
+    track.translations_m = b.offsets;
+    t.bones.push_back(std::move(track));
+  }
+  for (const auto& m : take.morphs) t.morphs.push_back({m.target, m.weights});
+  return t;
+}
+
 CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request) {
   std::string ext = request.output.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext != ".glb") {
+  if (request.format == CharacterOutput::glb && ext != ".glb") {
     throw InputError(request.output.string() +
                      ": the export onto a character writes .glb; name the output FILE.glb");
   }
@@ -539,10 +544,34 @@ CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request
   const std::vector<rig::CharacterTarget> targets =
       rig::bindCharacter(rig, character.boneNames(), character.morphNames(), character.humanoid,
                          rig_path.string(), request.character.string());
+  return exportTakesOntoCharacter(character, targets, rig, animation, request);
+}
+
+CharacterExportSummary exportTakesOntoCharacter(const character::LoadedCharacter& character,
+                                                const std::vector<rig::CharacterTarget>& targets,
+                                                const rig::RigProfile& rig,
+                                                const runtime::Animation& animation,
+                                                const CharacterExportRequest& request) {
+  std::string ext = request.output.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (request.format == CharacterOutput::glb && ext != ".glb") {
+    throw InputError(request.output.string() +
+                     ": the export onto a character writes .glb; name the output FILE.glb");
+  }
+  if (request.format == CharacterOutput::livelink && request.take.empty() &&
+      animation.takes.size() != 1) {
+    throw InputError(request.animation.string() + " has " + std::to_string(animation.takes.size()) +
+                     " takes; a Live Link file holds one, pick it with --take NAME");
+  }
   std::vector<CharacterTake> takes;
+  std::vector<TakeTracks> sources;
+  std::int64_t first_start_ms = 0;
   for (const runtime::Take& take : animation.takes) {
     if (!request.take.empty() && take.name != request.take) continue;
-    takes.push_back(evaluateTake(character, targets, rig, tracksFromAnimation(animation, take)));
+    if (sources.empty()) first_start_ms = take.start_ms;
+    sources.push_back(tracksFromAnimation(animation, take));
+    takes.push_back(evaluateTake(character, targets, rig, sources.back()));
   }
   if (takes.empty()) {
     std::string names;
@@ -551,6 +580,35 @@ CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request
                      "'; the file has " + (names.empty() ? "no takes" : names));
   }
   CharacterExportSummary summary;
+  if (request.format != CharacterOutput::glb) {
+    summary.glb = false;
+    summary.takes = takes.size();
+    summary.bone_targets = takes[0].bones.size();
+    summary.morph_targets = takes[0].morphs.size();
+    summary.notes = character.notes;
+    if (request.format == CharacterOutput::channel_csv) {
+      std::vector<TakeTracks> on_character;
+      for (const CharacterTake& take : takes)
+        on_character.push_back(tracksOnCharacter(character, take));
+      writeChannelCsv(character.character, on_character, request.output);
+    } else {
+      std::vector<std::vector<double>> rows = liveLinkValues(sources[0], {});
+      const auto& names = rig::arkitNames();
+      std::vector<bool> taken(names.size(), false);
+      for (const CharacterTake::MorphChannel& m : takes[0].morphs) {
+        const std::optional<std::string> arkit = rig::arkitNameOf(m.target);
+        const auto it = arkit ? std::find(names.begin(), names.end(), *arkit) : names.end();
+        if (it == names.end()) continue;
+        const auto column = static_cast<std::size_t>(it - names.begin());
+        if (taken[column]) continue;  // jawOpen_L and jawOpen_R: the first speaks for both
+        taken[column] = true;
+        for (std::size_t s = 0; s < rows.size(); ++s) rows[s][column] = m.weights[s];
+      }
+      writeLiveLinkRows(sources[0].times_ms, rows, first_start_ms, {}, request.output);
+    }
+    summary.bytes = std::filesystem::file_size(request.output);
+    return summary;
+  }
   const std::vector<std::uint8_t> bytes = encodeCharacterGlb(character, takes, &summary);
   writeFileAtomically(
       request.output,

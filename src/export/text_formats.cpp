@@ -175,6 +175,15 @@ TextSummary writeChannelCsv(const character::Character& character,
     if (translates) columns.push_back({static_cast<int>(b), false});
   }
   for (const TakeTracks& take : takes) head_sensor = head_sensor || !take.head_rotations.empty();
+  // Morph weights (a take on a character with morph targets), in the order first met.
+  std::vector<std::string> morph_columns;
+  for (const TakeTracks& take : takes) {
+    for (const MorphTrack& m : take.morphs) {
+      if (std::find(morph_columns.begin(), morph_columns.end(), m.morph) == morph_columns.end()) {
+        morph_columns.push_back(m.morph);
+      }
+    }
+  }
 
   std::ostringstream out;
   out << "take,time_ms";
@@ -195,6 +204,8 @@ TextSummary writeChannelCsv(const character::Character& character,
     }
   }
   if (head_sensor) rotation_header("head_sensor");
+  for (const std::string& m : morph_columns) out << ',' << m << ".weight";
+  values += morph_columns.size();
   out << '\n';
   const auto rotation_cells = [&out](const glm::dquat& q) {
     const EulerDeg e = eulerFromQuat(q);
@@ -227,6 +238,12 @@ TextSummary writeChannelCsv(const character::Character& character,
         } else {
           out << ",,,,,,,";
         }
+      }
+      for (const std::string& name : morph_columns) {
+        const auto m = std::find_if(take.morphs.begin(), take.morphs.end(),
+                                    [&name](const MorphTrack& t) { return t.morph == name; });
+        out << ',';
+        if (m != take.morphs.end()) out << formatNumber(m->weights[s]);
       }
       out << '\n';
       ++rows;
@@ -341,7 +358,14 @@ TextSummary writeLiveLinkCsv(const character::Character& character, const TakeTr
                              std::int64_t take_start_ms, const LiveLinkOptions& options,
                              const std::filesystem::path& path) {
   requireCompatible(character, take, "Live Link export");
-  const std::vector<std::vector<double>> rows = liveLinkValues(take, options);
+  return writeLiveLinkRows(take.times_ms, liveLinkValues(take, options), take_start_ms, options,
+                           path);
+}
+
+TextSummary writeLiveLinkRows(const std::vector<std::int64_t>& times_ms,
+                              const std::vector<std::vector<double>>& rows,
+                              std::int64_t take_start_ms, const LiveLinkOptions& options,
+                              const std::filesystem::path& path) {
   std::ostringstream out;
   out << "Timecode,BlendShapeCount";
   for (const std::string& name : arkitBlendshapes()) out << ',' << name;
@@ -351,7 +375,7 @@ TextSummary writeLiveLinkCsv(const character::Character& character, const TakeTr
   }
   out << '\n';
   for (std::size_t s = 0; s < rows.size(); ++s) {
-    out << liveLinkTimecode(take_start_ms + take.times_ms[s], options.fps) << ",61";
+    out << liveLinkTimecode(take_start_ms + times_ms[s], options.fps) << ",61";
     for (double v : rows[s]) out << ',' << formatFixed(v, 6);
     out << '\n';
   }

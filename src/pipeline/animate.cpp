@@ -99,6 +99,7 @@ animation::AnimationBuild buildTakes(const Clip& bones, const std::vector<Take>&
     sources.push_back({takes[i].name, takes[i].start_ms, &cut[i], head});
   }
   animation::AnimationBuild built = animation::buildAnimation(sources);
+  addArkitWeights(built.animation);
   if (slices != nullptr) *slices = std::move(cut);
   return built;
 }

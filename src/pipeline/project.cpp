@@ -265,6 +265,11 @@ Project loadProject(const fs::path& path) {
   project.sources = readSources(r, root.value("sources").toObject(), "sources.");
   project.calibration = r.requiredPath(root, "calibration", "calibration");
   if (auto rig = r.optionalPath(root, "rig", "rig")) project.rig = *rig;
+  if (root.value("character").toString() == "default") {
+    project.character = "default";
+  } else if (auto character = r.optionalPath(root, "character", "character")) {
+    project.character = *character;
+  }
   readCuts(r, root, "", project.cut_list_file, project.inline_cuts);
   const QJsonValue clips = root.value("clips");
   if (!clips.isUndefined() && !clips.isArray()) r.fail("clips", "must be a list of clips");
@@ -395,6 +400,11 @@ void saveProject(const Project& project, const fs::path& path) {
   root["sources"] = sourcesJson(project.sources, folder);
   root["calibration"] = relativeTo(project.calibration, folder);
   if (!project.rig.empty()) root["rig"] = relativeTo(project.rig, folder);
+  if (project.character == "default") {
+    root["character"] = "default";
+  } else if (!project.character.empty()) {
+    root["character"] = relativeTo(project.character, folder);
+  }
   writeCuts(root, project.cut_list_file, project.inline_cuts, folder);
   if (!project.clips.empty()) {
     QJsonArray clips;

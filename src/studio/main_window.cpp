@@ -27,6 +27,7 @@
 #include <cmath>
 
 #include "ilme/animation/animation_file.hpp"
+#include "ilme/export/character_export.hpp"
 #include "ilme/model/assets.hpp"
 #include "ilme/pipeline/process.hpp"
 #include "ilme/studio/background_job.hpp"
@@ -140,6 +141,8 @@ MainWindow::MainWindow(QWidget* parent)
       }
     }
     export_action_->setEnabled(!animation_file_.empty());
+    ui_->actionExportCharacter->setEnabled(document_->character() != nullptr &&
+                                           !animation_file_.empty());
   });
   connect(document_, &StudioDocument::timeChanged, this, &MainWindow::updateTimeLabel);
   connect(document_, &StudioDocument::problem, this, [this](const QString& text) {
@@ -256,6 +259,25 @@ void MainWindow::buildMenus() {
   connect(ui_->actionProcess, &QAction::triggered, this, &MainWindow::processAllTakes);
   connect(ui_->actionExport, &QAction::triggered, this, &MainWindow::chooseExport);
   export_action_->setEnabled(false);
+  connect(ui_->actionLoadCharacter, &QAction::triggered, this, [this] {
+    const QString file = QFileDialog::getOpenFileName(
+        this, tr("Load character"), QSettings().value("folders/character").toString(),
+        tr("Characters (*.glb *.gltf *.vrm *.fbx *.dae);;All (*)"));
+    if (file.isEmpty()) return;
+    QSettings().setValue("folders/character", QFileInfo(file).absolutePath());
+    loadCharacter(fspath(file));
+  });
+  connect(ui_->actionExportCharacter, &QAction::triggered, this, [this] {
+    const QString target =
+        QFileDialog::getSaveFileName(this, tr("Export takes onto character"),
+                                     projectFolder(*document_), tr("glTF binary (*.glb)"));
+    if (!target.isEmpty()) exportTakesOntoCharacter(fspath(target));
+  });
+  ui_->actionExportCharacter->setEnabled(false);
+  connect(document_, &StudioDocument::characterChanged, this, [this] {
+    ui_->actionExportCharacter->setEnabled(document_->character() != nullptr &&
+                                           !animation_file_.empty());
+  });
   connect(ui_->actionQuit, &QAction::triggered, this, &QWidget::close);
   connect(ui_->actionFrameHead, &QAction::triggered, preview_, &PreviewPane::frameHead);
   connect(ui_->actionResetLayout, &QAction::triggered, this, [this] {
@@ -632,6 +654,59 @@ bool MainWindow::exportTakes(const fs::path& output, exporter::ExportFormat form
   return true;
 }
 
+bool MainWindow::loadCharacter(const fs::path& file) {
+  try {
+    document_->setCharacter(file);
+  } catch (const std::exception& error) {
+    showError(tr("Cannot load the character"), QString::fromStdString(error.what()));
+    return false;
+  }
+  const character::LoadedCharacter* loaded = document_->character();
+  QString text = tr("Loaded %1").arg(QString::fromStdString(loaded->brief()));
+  last_warning_.clear();
+  if (!loaded->notes.empty()) {
+    QStringList notes;
+    for (const std::string& note : loaded->notes) notes << QString::fromStdString(note);
+    last_warning_ = notes.join("; ");
+    text += tr(" (warning: %1)").arg(last_warning_);
+  }
+  statusBar()->showMessage(text, 15000);
+  return true;
+}
+
+bool MainWindow::exportTakesOntoCharacter(const fs::path& output, const std::string& take) {
+  const character::LoadedCharacter* loaded = document_->character();
+  if (loaded == nullptr) {
+    showError(tr("Cannot export onto the character"),
+              tr("load a character first (File > Load character)"));
+    return false;
+  }
+  if (animation_file_.empty()) {
+    showError(tr("Cannot export onto the character"),
+              tr("process the takes first (File > Process all takes)"));
+    return false;
+  }
+  try {
+    exporter::CharacterExportRequest request;
+    request.animation = animation_file_;
+    request.output = output;
+    request.take = take;
+    const exporter::CharacterExportSummary summary =
+        exporter::exportTakesOntoCharacter(*loaded, document_->characterTargets(), document_->rig(),
+                                           animation::readAnimationFile(animation_file_), request);
+    QString text =
+        tr("Exported %1: %2").arg(qpath(output), QString::fromStdString(summary.brief()));
+    if (const QString stale = staleReason(); !stale.isEmpty()) {
+      text += tr(" (out of date: %1)").arg(stale);
+    }
+    statusBar()->showMessage(text, 10000);
+  } catch (const std::exception& error) {
+    showError(tr("Cannot export onto the character"), QString::fromStdString(error.what()));
+    return false;
+  }
+  return true;
+}
+
 void MainWindow::processAllTakes() {
   if (!document_->hasProject() || process_job_->isRunning()) return;
   // The first time, where to write (then remembered in the project's `output`).
@@ -704,6 +779,7 @@ void MainWindow::processAllTakes() {
           processed_version_ = version;
           stale_on_open_.clear();
           export_action_->setEnabled(true);
+          ui_->actionExportCharacter->setEnabled(document_->character() != nullptr);
           QStringList lines;
           for (const std::string& line : summary->lines()) lines << QString::fromStdString(line);
           if (then) {

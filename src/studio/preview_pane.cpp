@@ -19,6 +19,7 @@
 #include "ilme/character/character.hpp"
 #include "ilme/media/audio_track.hpp"
 #include "ilme/model/track_states.hpp"
+#include "ilme/preview/character_take.hpp"
 #include "ilme/preview/head_renderer.hpp"
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
@@ -87,7 +88,12 @@ void PreviewPane::makeRenderer(int width_px, int height_px) {
   view.width_px = width_px;
   view.height_px = height_px;
   try {
-    renderer_ = std::make_unique<preview::HeadRenderer>(view);
+    const character::LoadedCharacter* character =
+        document_ != nullptr ? document_->character() : nullptr;
+    renderer_ = character != nullptr
+                    ? std::make_unique<preview::HeadRenderer>(view, character->character,
+                                                              preview::headBoneOf(*character))
+                    : std::make_unique<preview::HeadRenderer>(view);
     bound_bones_.clear();
     if (!framed_) {
       frameHead();
@@ -109,6 +115,17 @@ void PreviewPane::setRenderSize(int width_px, int height_px) {
 void PreviewPane::setDocument(StudioDocument* document) {
   document_ = document;
   connect(document_, &StudioDocument::timeChanged, this, &PreviewPane::render);
+  // Another character: a renderer of its own, framed on its head.
+  connect(document_, &StudioDocument::characterChanged, this, [this] {
+    if (renderer_ == nullptr) return;
+    const character::LoadedCharacter* character = document_->character();
+    if (character != shown_character_) {
+      shown_character_ = character;
+      framed_ = false;
+      makeRenderer(renderer_->options().width_px, renderer_->options().height_px);
+    }
+    render();
+  });
   for (auto signal : {&StudioDocument::projectChanged, &StudioDocument::tracksChanged,
                       &StudioDocument::calibrationChanged, &StudioDocument::filtersChanged,
                       &StudioDocument::rigChanged, &StudioDocument::headChanged}) {
@@ -314,6 +331,10 @@ void PreviewPane::drawVideoInset() {
 }
 
 void PreviewPane::pose() {
+  if (document_->character() != nullptr) {
+    poseCharacter();
+    return;
+  }
   const runtime::Animation* animation = document_->animation();
   if (animation == nullptr) {
     renderer_->resetPose();
@@ -341,6 +362,38 @@ void PreviewPane::pose() {
     info_->setText(tr("Pose at %1 s, %2 bones")
                        .arg(static_cast<double>(document_->timeMs()) / 1000.0, 0, 'f', 3)
                        .arg(bones.size()));
+  }
+}
+
+// The character's bindings evaluated on the studio's take (StudioDocument::characterTake), at the
+// cursor: its bones and morph weights.
+void PreviewPane::poseCharacter() {
+  const character::LoadedCharacter& character = *document_->character();
+  const std::vector<std::string> names = character.boneNames();
+  if (names != bound_bones_) {
+    renderer_->bindBones(names);
+    bound_bones_ = names;
+  }
+  const exporter::CharacterTake* take = document_->characterTake();
+  if (take == nullptr) {
+    renderer_->resetPose();
+    renderer_->setMorphWeights({});
+    info_->setText(document_->hasProject()
+                       ? tr("Rest pose: calibrate and track to animate %1.")
+                             .arg(QString::fromStdString(character.path.filename().string()))
+                       : QString());
+    return;
+  }
+  const std::int64_t start_ms = document_->animation()->takes.front().start_ms;
+  const preview::CharacterFrame frame = preview::characterFrameAt(
+      character.character.skeleton, *take, static_cast<double>(document_->timeMs() - start_ms));
+  renderer_->setPose(frame.bones);
+  renderer_->setMorphWeights(frame.weights);
+  if (!playing_) {
+    info_->setText(tr("Pose at %1 s, %2 bones and %3 morph targets driven")
+                       .arg(static_cast<double>(document_->timeMs()) / 1000.0, 0, 'f', 3)
+                       .arg(take->bones.size())
+                       .arg(take->morphs.size()));
   }
 }
 

@@ -15,6 +15,8 @@
 #include "ilme/model/track_states.hpp"
 #include "ilme/pipeline/animate.hpp"
 #include "ilme/pipeline/process.hpp"
+#include "ilme/preview/character_take.hpp"
+#include "ilme/rig/bindings.hpp"
 
 namespace ilme::studio {
 
@@ -277,12 +279,30 @@ void StudioDocument::load(pipeline::Project project, bool modified) {
   time_ms_ = frame_times_ms_.front();
   rig_ = std::move(rig);
   rig_modified_ = false;
-  const std::string beside_problem = loadBesideFiles();
+  std::string beside_problem = loadBesideFiles();
+  character_.reset();
+  character_targets_.clear();
+  ++targets_version_;
+  if (!project_.character.empty()) {
+    try {
+      auto loaded = std::make_shared<const character::LoadedCharacter>(
+          preview::loadCharacterOrDefault(project_.character));
+      character_targets_ = bindTo(*loaded);
+      character_ = std::move(loaded);
+    } catch (const std::exception& error) {
+      if (beside_problem.empty()) {
+        beside_problem = std::string(error.what()) +
+                         "; load the character again (File > Load "
+                         "character) or pick another";
+      }
+    }
+  }
   has_project_ = true;
   invalidateDerived();
   undo_->clear();
   setModified(modified);
   emit projectChanged();
+  emit characterChanged();
   emit timeChanged(time_ms_);
   if (!beside_problem.empty()) {
     problem_ = QString::fromStdString(beside_problem);
@@ -321,11 +341,15 @@ void StudioDocument::close() {
   corrections_edited_ = false;
   corrections_problem_.clear();
   candidates_.reset();
+  character_.reset();
+  character_targets_.clear();
+  ++targets_version_;
   loadRig();
   invalidateDerived();
   undo_->clear();
   setModified(false);
   emit projectChanged();
+  emit characterChanged();
   emit timeChanged(time_ms_);
 }
 
@@ -769,9 +793,109 @@ const runtime::Animation* StudioDocument::animation() {
       animation_ = pipeline::buildTakes(bones(), {whole}, head_.empty() ? nullptr : &head_,
                                         project_.sources.video.string())
                        .animation;
+      ++animation_builds_;
     });
   }
   return animation_ ? &*animation_ : nullptr;
+}
+
+std::vector<rig::CharacterTarget> StudioDocument::bindTo(const character::LoadedCharacter& c) {
+  const std::string rig_where = project_.rig.empty() ? "the default rig" : project_.rig.string();
+  try {
+    return rig::bindCharacter(rig_, c.boneNames(), c.morphNames(), c.humanoid, rig_where,
+                              c.path.string());
+  } catch (const InputError& error) {
+    if (rig_.targets.empty()) throw;  // nothing binds at all
+    rig::RigProfile automatic = rig_;
+    automatic.targets.clear();
+    std::vector<rig::CharacterTarget> targets = rig::bindCharacter(
+        automatic, c.boneNames(), c.morphNames(), c.humanoid, rig_where, c.path.string());
+    problem_ = QString::fromStdString(std::string(error.what()) +
+                                      "; the character is bound automatically instead");
+    emit problem(problem_);
+    return targets;
+  }
+}
+
+void StudioDocument::setCharacter(const fs::path& file) {
+  if (file.empty() && !character_) return;
+  std::shared_ptr<const character::LoadedCharacter> loaded;
+  std::vector<rig::CharacterTarget> targets;
+  fs::path stored;
+  if (!file.empty()) {
+    stored = file == "default" ? fs::path("default") : fs::absolute(file).lexically_normal();
+    loaded =
+        std::make_shared<const character::LoadedCharacter>(preview::loadCharacterOrDefault(stored));
+    targets = bindTo(*loaded);
+  }
+  const auto before = character_;
+  const fs::path file_before = project_.character;
+  const auto targets_before = character_targets_;
+  pushEdit(
+      file.empty() ? tr("Unload the character")
+                   : tr("Load character %1")
+                         .arg(QString::fromStdString(file == "default" ? std::string("default")
+                                                                       : file.filename().string())),
+      [=, this] { applyCharacter(before, file_before, targets_before); },
+      [=, this] { applyCharacter(loaded, stored, targets); });
+}
+
+void StudioDocument::applyCharacter(std::shared_ptr<const character::LoadedCharacter> character,
+                                    const fs::path& file,
+                                    const std::vector<rig::CharacterTarget>& targets) {
+  character_ = std::move(character);
+  project_.character = file;
+  character_targets_ = targets;
+  ++targets_version_;
+  emit characterChanged();
+}
+
+void StudioDocument::setCharacterTargets(const std::vector<rig::CharacterTarget>& targets,
+                                         const QString& what) {
+  if (!character_) throw InputError("load a character first (File > Load character)");
+  rig::RigProfile check = rig_;
+  check.targets = targets;
+  for (rig::CharacterTarget& t : check.targets) t.automatic = false;
+  throwIfInvalid(check.validate(), "the bindings");
+  rig::bindCharacter(check, character_->boneNames(), character_->morphNames(), character_->humanoid,
+                     "the bindings", character_->path.string());
+  const auto before = character_targets_;
+  const auto rig_before = rig_.targets;
+  const bool modified_before = rig_modified_;
+  pushEdit(
+      what,
+      [=, this] {
+        rig_.targets = rig_before;
+        rig_modified_ = modified_before;
+        applyCharacterTargets(before);
+      },
+      [=, this] {
+        rig_.targets = check.targets;  // every binding is the rig's own now
+        rig_modified_ = true;
+        applyCharacterTargets(targets);
+      });
+}
+
+void StudioDocument::applyCharacterTargets(const std::vector<rig::CharacterTarget>& targets) {
+  character_targets_ = targets;
+  ++targets_version_;
+  emit characterChanged();
+}
+
+const exporter::CharacterTake* StudioDocument::characterTake() {
+  if (!character_) return nullptr;
+  const runtime::Animation* a = animation();
+  if (a == nullptr || a->takes.empty()) return nullptr;
+  const std::pair<std::uint64_t, std::uint64_t> at{animation_builds_, targets_version_};
+  if (!character_take_ || character_take_at_ != at) {
+    character_take_.reset();
+    character_take_at_ = at;
+    guarded([&] {
+      character_take_ = exporter::evaluateTake(*character_, character_targets_, rig_,
+                                               exporter::tracksFromAnimation(*a, a->takes.front()));
+    });
+  }
+  return character_take_ ? &*character_take_ : nullptr;
 }
 
 void StudioDocument::setTakes(const pipeline::CutList& cuts) {

@@ -427,11 +427,14 @@ TEST_CASE("an animation file's own morph weights (format version 2) win over the
       head.channel(head.model.animations.at(0), head.node("ilme_default_head"), "weights");
   REQUIRE(weights.size() == 10 * 52);
   for (int i = 0; i < 10; ++i) CHECK(weights[i * 52 + jaw_open] == Approx(0.05 * i).margin(1e-6));
-  // The plain glb export puts them on the default head with its ARKit morphs.
+  // The plain glb export stays the bone-driven head (the morphs would open the jaw a second
+  // time): no morph targets, the jaw's rotation channel.
   REQUIRE(test::run(std::string("'") + ILME_BINARY + "' export '" + anim + "' -o '" +
                         (dir / "plain.glb").string() + "'",
                     out, dir) == 0);
-  CHECK(readBack(dir / "plain.glb").model.meshes[0].primitives[0].targets.size() == 52);
+  const ReadBack plain = readBack(dir / "plain.glb");
+  CHECK(plain.model.meshes[0].primitives[0].targets.empty());
+  CHECK(plain.channel(plain.model.animations.at(0), plain.node("jaw"), "rotation").size() == 40);
 }
 
 TEST_CASE("the default head's 52 ARKit morph targets each move it and JawOpen opens the mouth") {
@@ -605,4 +608,89 @@ TEST_CASE("marker sources with gain, dead zone and clamp shape a morph weight") 
     const double want = std::clamp(std::abs(v) <= 0.1 ? 0.0 : v - 0.1, 0.0, 1.0);
     CHECK(on.morphs[0].weights[s] == Approx(want).margin(1e-9));
   }
+}
+
+namespace {
+
+// The cells of a CSV's header and of its last row.
+std::pair<std::vector<std::string>, std::vector<std::string>> headerAndLastRow(
+    const std::filesystem::path& path) {
+  std::istringstream in(test::readText(path));
+  std::string line, header, last;
+  std::getline(in, header);
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  const auto split = [](const std::string& text) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream row(text);
+    while (std::getline(row, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  return {split(header), split(last)};
+}
+
+double cell(const std::pair<std::vector<std::string>, std::vector<std::string>>& csv,
+            const std::string& column) {
+  const auto it = std::find(csv.first.begin(), csv.first.end(), column);
+  REQUIRE(it != csv.first.end());
+  return std::stod(csv.second.at(static_cast<std::size_t>(it - csv.first.begin())));
+}
+
+}  // namespace
+
+TEST_CASE("the Live Link and channel CSVs onto a character follow its bindings") {
+  test::TempDir dir;
+  runtime::Animation a;
+  a.bones = {{"neck", runtime::kRotation}, {"jaw", runtime::kRotation}};
+  runtime::Take t;
+  t.name = "line_001";
+  t.start_ms = 1000;
+  t.rotations.resize(2);
+  t.translations.resize(2);
+  for (int i = 0; i < 20; ++i) {
+    t.times_ms.push_back(i * 40);
+    t.rotations[0].push_back(glm::quat(quatFromEuler({10.0 * i / 19.0, 0, 0})));
+    t.rotations[1].push_back(glm::quat(quatFromEuler({0, 20.0 * i / 19.0, 0})));  // JawOpen 0.8
+  }
+  a.takes.push_back(t);
+  const std::string anim = (dir / "a.ilmeanim").string();
+  REQUIRE(runtime::saveAnimation(a, anim).ok());
+  // The animator halves JawOpen on the ARKit default head.
+  test::writeText(dir / "rig.json", R"({"format": "ilme-rig-profile", "version": 2, "bones": [
+      {"bone": "jaw", "source": "chin", "mode": "rotate", "axes": {"x": "+Y", "y": "-X"}}],
+      "targets": [{"morph": "JawOpen", "source": "arkit:JawOpen", "gain": 0.5},
+                  {"bone": "neck", "from": "head"}]})");
+  const auto ilme = [&](const std::string& arguments, std::string& out) {
+    return test::run(std::string("'") + ILME_BINARY + "' export '" + anim + "' " + arguments, out,
+                     dir);
+  };
+  std::string out;
+  REQUIRE(ilme("--format livelink -o '" + (dir / "plain.csv").string() + "'", out) == 0);
+  REQUIRE(ilme("--format livelink --character default --rig '" + (dir / "rig.json").string() +
+                   "' -o '" + (dir / "bound.csv").string() + "'",
+               out) == 0);
+  INFO(out);
+  const auto plain = headerAndLastRow(dir / "plain.csv");
+  const auto bound = headerAndLastRow(dir / "bound.csv");
+  CHECK(cell(plain, "JawOpen") == Approx(0.8).margin(1e-4));
+  CHECK(cell(bound, "JawOpen") == Approx(0.4).margin(1e-4));  // the binding's gain
+  CHECK(cell(bound, "MouthClose") == Approx(cell(plain, "MouthClose")).margin(1e-9));
+  CHECK(bound.second.at(0) == plain.second.at(0));  // the same timecode
+
+  REQUIRE(ilme("--format csv --character default --rig '" + (dir / "rig.json").string() + "' -o '" +
+                   (dir / "channels.csv").string() + "'",
+               out) == 0);
+  const auto channels = headerAndLastRow(dir / "channels.csv");
+  CHECK(cell(channels, "JawOpen.weight") == Approx(0.4).margin(1e-4));
+  CHECK(std::find(channels.first.begin(), channels.first.end(), "neck.qw") != channels.first.end());
+  // Two takes for one Live Link file: refused, nothing written.
+  a.takes.push_back(t);
+  a.takes.back().name = "line_002";
+  REQUIRE(runtime::saveAnimation(a, anim).ok());
+  CHECK(ilme("--format livelink --character default -o '" + (dir / "two.csv").string() + "'",
+             out) == 1);
+  CHECK(out.find("--take") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "two.csv"));
 }

@@ -10,10 +10,13 @@
 #include "ilme/model/assets.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/pipeline/process.hpp"
+#include "ilme/rig/bindings.hpp"
 #include "ilme/rig/mapping.hpp"
 #include "ilme/rig/rig_profile.hpp"
+#include "ilme/runtime/animation.hpp"
 #include "ilme/sensors/head_csv.hpp"
 #include "ilme/synth/capture.hpp"
+#include "ilme/synth/script.hpp"
 #include "test_support.hpp"
 #include "truth_bones.hpp"
 
@@ -89,6 +92,34 @@ TEST_CASE("process turns a synthetic capture into bone curves that follow the tr
     ++compared;
   }
   CHECK(compared >= 10);
+}
+
+TEST_CASE("process writes the 52 ARKit curves as morph weights whose JawOpen follows the truth") {
+  const Run& r = run();
+  // Read back by the runtime library, as a game would.
+  runtime::Animation animation;
+  REQUIRE(runtime::loadAnimation(r.summary.animation_file.string(), animation).ok());
+  REQUIRE(animation.morphs == rig::arkitNames());
+  const runtime::Take& take = animation.takes.at(0);
+  REQUIRE(take.morph_weights.size() == 52);
+  const int jaw_open = animation.findMorph("JawOpen");
+  REQUIRE(jaw_open >= 0);
+  // The capture's script (seed 11, 10 s) says how far the jaw was open at each sample.
+  const synth::CaptureScript script(11, 10.0);
+  std::vector<double> weights, truth;
+  runtime::SampleCursor cursor;
+  for (std::int32_t t : take.times_ms) {
+    weights.push_back(runtime::sampleMorph(take, static_cast<std::size_t>(jaw_open), t, &cursor));
+    truth.push_back(script.at((take.start_ms + t) / 1000.0).jaw_open);
+  }
+  CHECK(test::spread(truth) > 0.05);
+  CHECK(test::correlation(weights, truth) >= 0.95);
+  for (const std::vector<float>& curve : take.morph_weights) {
+    for (float w : curve) {
+      REQUIRE(w >= 0.0f);
+      REQUIRE(w <= 1.0f);
+    }
+  }
 }
 
 TEST_CASE("process never swaps the actor's left and right") {

@@ -196,3 +196,31 @@ TEST_CASE("a project's tracker settings load, save back, and an unknown one is r
     "sources":{"video":"v.mp4"},"calibration":"c.json","tracking":{"lost_cost":-1}})");
   CHECK_THROWS_WITH(loadProject(dir / "d.json"), Catch::Contains("lost_cost must be > 0"));
 }
+
+TEST_CASE("a project's character is relative to its folder, or the default head, and saves back") {
+  test::TempDir dir;
+  std::string text = kProject;
+  text.insert(text.rfind('}'), R"(, "character": "characters/robot.glb")");
+  test::writeText(dir / "shoot.json", text);
+  Project p = loadProject(dir / "shoot.json");
+  CHECK(p.character == dir.path() / "characters" / "robot.glb");
+  // Written relative to the project's folder when beneath it (as every path of the project),
+  // absolute otherwise; read back to the same file either way.
+  saveProject(p, dir / "copy.json");
+  CHECK(test::readText(dir / "copy.json").find("\"characters/robot.glb\"") != std::string::npos);
+  CHECK(loadProject(dir / "copy.json").character == p.character);
+  std::filesystem::create_directories(dir / "elsewhere");
+  saveProject(p, dir / "elsewhere" / "copy.json");
+  CHECK(loadProject(dir / "elsewhere" / "copy.json").character == p.character);
+  p.character = "default";
+  saveProject(p, dir / "d.json");
+  CHECK(loadProject(dir / "d.json").character == "default");
+  p.character.clear();
+  saveProject(p, dir / "none.json");
+  CHECK(test::readText(dir / "none.json").find("character") == std::string::npos);
+  CHECK(loadProject(dir / "none.json").character.empty());
+  text = kProject;
+  text.insert(text.rfind('}'), R"(, "character": 7)");
+  test::writeText(dir / "bad.json", text);
+  CHECK_THROWS_WITH(loadProject(dir / "bad.json"), Catch::Contains("\"character\""));
+}

@@ -24,6 +24,10 @@
 #include "ilme/export/text_formats.hpp"
 #include "ilme/rig/rig_profile.hpp"
 
+namespace ilme::runtime {
+struct Animation;
+}  // namespace ilme::runtime
+
 namespace ilme::exporter {
 
 // One take as the character's own channels.
@@ -59,6 +63,7 @@ struct CharacterExportSummary {
   std::size_t morph_targets = 0;
   std::size_t animations_kept = 0;  // the character's own
   std::uint64_t bytes = 0;
+  bool glb = true;                 // false: one of the CSVs (no animations to keep)
   std::vector<std::string> notes;  // the importer's notes
   std::string brief() const;
 };
@@ -68,18 +73,44 @@ std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& c
                                              const std::vector<CharacterTake>& takes,
                                              CharacterExportSummary* summary = nullptr);
 
+// What the export onto a character writes.
+enum class CharacterOutput {
+  glb,          // the character with the takes as animations (above)
+  channel_csv,  // the channel CSV (text_formats.hpp) of the character's driven bones (rotation
+                // relative to rest in the bone's frame, offsets) and `MORPH.weight` columns
+  livelink,     // Live Link Face CSV of one take: each ARKit column that a morph target of that
+                // ARKit name is bound to holds the morph's weight (the rig's gain, dead zone and
+                // clamp applied); the other columns as the plain Live Link export estimates them
+};
+
+// The takes on the character as tracks named by its bones and morph targets (the channel CSV's).
+TakeTracks tracksOnCharacter(const character::LoadedCharacter& character,
+                             const CharacterTake& take);
+
 struct CharacterExportRequest {
   std::filesystem::path animation;  // .ilmeanim
   // .glb, .gltf, .vrm, .fbx, .dae, or "default": Ilme's default head with its 52 ARKit morph
   // targets (driven by morphs, its neck by the head).
   std::filesystem::path character;
   std::filesystem::path rig;     // empty: assets/rigs/default.json (the takes' rig)
-  std::filesystem::path output;  // .glb
-  std::string take;              // empty: every take
+  std::filesystem::path output;  // .glb for glb; any name for the CSVs
+  std::string take;              // empty: every take (Live Link: required unless there is one)
+  CharacterOutput format = CharacterOutput::glb;
 };
 
+// The takes of `animation` (`request.take`, or every take) through `targets` onto a character
+// already loaded, written atomically as `request.format` says (request.character and request.rig
+// are not read; `rig` is the rig the takes were made with). The studio's File > Export takes onto
+// character uses this with its own bindings.
+CharacterExportSummary exportTakesOntoCharacter(const character::LoadedCharacter& character,
+                                                const std::vector<rig::CharacterTarget>& targets,
+                                                const rig::RigProfile& rig,
+                                                const runtime::Animation& animation,
+                                                const CharacterExportRequest& request);
+
 // Loads, binds, evaluates and writes atomically; InputError (nothing written) for a bad model, a
-// binding to a missing target, an unknown take or an output that is not .glb.
+// binding to a missing target, an unknown take, a glb output that is not .glb, or several takes
+// for Live Link.
 CharacterExportSummary exportOntoCharacter(const CharacterExportRequest& request);
 
 }  // namespace ilme::exporter

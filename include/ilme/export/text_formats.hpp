@@ -15,8 +15,9 @@
 // Channel CSV (`ilme-channels-csv` version 1): `take,time_ms,` then per animated bone
 //   `BONE.qw,BONE.qx,BONE.qy,BONE.qz,BONE.yaw_deg,BONE.pitch_deg,BONE.roll_deg` (rotation relative
 //   to rest) and/or `BONE.x_m,BONE.y_m,BONE.z_m` (offset from rest, parent frame), then the head
-//   sensors' `head_sensor.qw ... head_sensor.roll_deg` when any take has them; one row per sample
-//   of every take, the take's own times; empty cells for channels a take lacks.
+//   sensors' `head_sensor.qw ... head_sensor.roll_deg` when any take has them, then `MORPH.weight`
+//   per morph target a take drives (the export onto a character); one row per sample of every
+//   take, the take's own times; empty cells for channels a take lacks.
 // Live Link Face CSV: `Timecode,BlendShapeCount,` 52 ARKit blendshapes, `HeadYaw,HeadPitch,
 //   HeadRoll,` 6 eye angles (interchange.md). One row per sample at the take's own times. The
 //   blendshape weights (0..1) are estimated from the face bones' offsets, each divided by the
@@ -84,6 +85,12 @@ struct LiveLinkOptions {
 TextSummary writeLiveLinkCsv(const character::Character& character, const TakeTracks& take,
                              std::int64_t take_start_ms, const LiveLinkOptions& options,
                              const std::filesystem::path& path);
+// Rows already computed (liveLinkValues' shape, one per time) written as a Live Link Face CSV: the
+// export onto a character puts its bound morph weights in their ARKit columns.
+TextSummary writeLiveLinkRows(const std::vector<std::int64_t>& times_ms,
+                              const std::vector<std::vector<double>>& rows,
+                              std::int64_t take_start_ms, const LiveLinkOptions& options,
+                              const std::filesystem::path& path);
 // One take's rows without the header, for tests: per sample the 61 values after BlendShapeCount.
 std::vector<std::vector<double>> liveLinkValues(const TakeTracks& take,
                                                 const LiveLinkOptions& options);

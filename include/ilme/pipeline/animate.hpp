@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "ilme/animation/animation_file.hpp"
+#include "ilme/export/text_formats.hpp"
 #include "ilme/filters/face_normalize.hpp"
 #include "ilme/markers/calibration.hpp"
 #include "ilme/media/audio_track.hpp"
@@ -56,11 +57,19 @@ FaceAnimation animateTracks(const Clip& tracks, const markers::Calibration& cali
                             const Clip* head);
 
 // The bones cut into these takes, as one animation (the head rotation, if given, carried into each
-// take). `where` names the recording in messages: a take that holds no frame is refused ("widen
-// it"). `slices` receives each take's bone clip (process counts them).
+// take) with the 52 ARKit morph weights of addArkitWeights(). `where` names the recording in
+// messages: a take that holds no frame is refused ("widen it"). `slices` receives each take's bone
+// clip (process counts them).
 animation::AnimationBuild buildTakes(const Clip& bones, const std::vector<Take>& takes,
                                      const Clip* head, const std::string& where,
                                      std::vector<Clip>* slices = nullptr);
+
+// Adds to every take the 52 ARKit blendshape curves the Live Link export computes from the bones
+// (exporter::liveLinkValues with `options`; names in Live Link's column order, "EyeBlinkLeft" ...
+// "TongueOut") as the animation's morph weights (.ilmeanim version 2), so a game playing the file
+// with the runtime library can drive a character's ARKit morph targets without re-deriving them.
+// An animation that already has morph targets is left as it is.
+void addArkitWeights(runtime::Animation& animation, const exporter::LiveLinkOptions& options = {});
 
 // How a sensor recording is put on the video's time base.
 struct HeadSync {

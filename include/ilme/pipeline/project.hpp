@@ -86,6 +86,10 @@ struct Project {
   ProjectSources sources;
   std::filesystem::path calibration;  // calibration.json (`ilme calibrate`)
   std::filesystem::path rig;          // rig profile; empty = the default rig in assets/
+  // The animator's character (.glb, .gltf, .vrm, .fbx, .dae; character/import.hpp) the studio
+  // previews and exports the takes onto, or "default" (the default head with its ARKit morphs);
+  // empty = the default head. Not read by `ilme process`.
+  std::filesystem::path character;
   std::optional<std::filesystem::path> cut_list_file;  // CSV or EDL, or else:
   CutList inline_cuts;                                 // takes written in the project file itself
   HeadSettings head;

@@ -91,6 +91,15 @@ class MainWindow : public QMainWindow {
   // (empty = cancel). Tests replace it; the default is a folder dialog.
   void setOutputFolderPrompt(std::function<QString()> prompt);
   const std::filesystem::path& animationFile() const { return animation_file_; }
+  // "Load character": a character file (character/import.hpp) or "default" becomes the project's
+  // (StudioDocument::setCharacter, undoable); the preview shows it, the Map pane its bindings.
+  // What the importer left out is shown as a warning (lastWarning). False on failure (shown).
+  bool loadCharacter(const std::filesystem::path& file);
+  // "Export takes onto character": the processed takes (animationFile(); every take when `take`
+  // is empty) onto the project's character through the document's bindings, as .glb. False on
+  // failure (shown).
+  bool exportTakesOntoCharacter(const std::filesystem::path& output, const std::string& take = {});
+  const QString& lastWarning() const { return last_warning_; }
 
   // Asked when unsaved changes would be lost (close, open, new): Save, Discard or Cancel. Tests
   // replace it; the default shows a question box.
@@ -142,6 +151,7 @@ class MainWindow : public QMainWindow {
   QPushButton* process_cancel_ = nullptr;
   std::function<QMessageBox::StandardButton()> prompt_;
   QString last_error_;
+  QString last_warning_;
   QAction* export_action_ = nullptr;
   QAction* undo_action_ = nullptr;
   QAction* redo_action_ = nullptr;

@@ -1,4 +1,5 @@
-// PreviewPane (thesis §11): the default head animated by the project's bones at the cursor,
+// PreviewPane (thesis §11): the default head animated by the project's bones at the cursor (or
+// the project's own character, StudioDocument::character, through its bindings),
 // rendered offscreen by preview::HeadRenderer and painted as an image (no native embedding, so it
 // works under any Qt platform, tests included), once per cursor move or playback tick, at the
 // size of the view (no letterbox). The pose is the runtime's sample of the studio's take
@@ -92,6 +93,7 @@ class PreviewPane : public QWidget {
  private:
   void render();
   void pose();  // sets the renderer's pose at the cursor; throws for a model lacking a bone
+  void poseCharacter();  // the same for the document's character
   void applyCamera();
   void drawVideoInset();
   void makeRenderer(int width_px, int height_px);
@@ -118,7 +120,8 @@ class PreviewPane : public QWidget {
   QLabel* info_ = nullptr;
   QTimer* timer_ = nullptr;
   std::unique_ptr<preview::HeadRenderer> renderer_;
-  std::vector<std::string> bound_bones_;  // the bones the renderer's pose slots are bound to
+  const void* shown_character_ = nullptr;  // the document's character the renderer draws
+  std::vector<std::string> bound_bones_;   // the bones the renderer's pose slots are bound to
   QImage image_;
 
   BackgroundJob* audio_job_ = nullptr;

@@ -31,6 +31,8 @@
 #include <optional>
 #include <string>
 
+#include "ilme/character/import.hpp"
+#include "ilme/export/character_export.hpp"
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/calibration.hpp"
 #include "ilme/markers/corrections.hpp"
@@ -193,6 +195,26 @@ class StudioDocument : public QObject {
   // One take "studio" of the bones as the runtime plays it; nullptr without bones.
   const runtime::Animation* animation();
 
+  // --- the animator's character (File > Load character; the project's `character`) ---
+  // The loaded character, or nullptr: the default head as the rig drives it.
+  const character::LoadedCharacter* character() const { return character_.get(); }
+  // Loads a character file (character/import.hpp) or "default" (the default head with its ARKit
+  // morphs) and makes it the project's, as one undoable edit; an empty path goes back to no
+  // character. Throws InputError naming the file, the document unchanged. What the importer left
+  // out is in character()->notes. A rig whose own targets do not fit it is bound automatically
+  // instead (problemText says why).
+  void setCharacter(const std::filesystem::path& file);
+  // The bindings onto the character: the rig's own targets, else the automatic ones (marked
+  // `automatic`); empty without a character.
+  const std::vector<rig::CharacterTarget>& characterTargets() const { return character_targets_; }
+  // Replaces the bindings as one undoable edit named `what`; they become the rig's own targets
+  // (Save writes the rig as version 2). Throws InputError for a target the character lacks or a
+  // source the rig does not have, the bindings unchanged.
+  void setCharacterTargets(const std::vector<rig::CharacterTarget>& targets, const QString& what);
+  // The studio's take on the character (exporter::evaluateTake of animation()); nullptr without
+  // a character or an animation, or when it cannot be evaluated (problemText says why).
+  const exporter::CharacterTake* characterTake();
+
   // Why a frame or a derived clip could not be made (a damaged frame, a calibration whose min and
   // max show no motion for a marker, a rig naming a marker the layout lacks), with what to do;
   // empty when all is well. The clip is then empty and `problem` is emitted once.
@@ -227,6 +249,7 @@ class StudioDocument : public QObject {
   void problem(const QString& text);
   void takesChanged();  // the cut list
   void correctionsChanged();
+  void characterChanged();  // the character or its bindings
 
  private:
   void setModified(bool modified);
@@ -253,6 +276,12 @@ class StudioDocument : public QObject {
   // Runs `make`; an error becomes problemText() (emitted when new) and `make` leaves `out` empty.
   template <typename Make>
   void guarded(Make make);
+  void applyCharacter(std::shared_ptr<const character::LoadedCharacter> character,
+                      const std::filesystem::path& file,
+                      const std::vector<rig::CharacterTarget>& targets);
+  void applyCharacterTargets(const std::vector<rig::CharacterTarget>& targets);
+  // The bindings of the current rig onto `character` (the rig's, else automatic ones).
+  std::vector<rig::CharacterTarget> bindTo(const character::LoadedCharacter& character);
 
   pipeline::Project project_;
   bool has_project_ = false;
@@ -290,6 +319,12 @@ class StudioDocument : public QObject {
   std::optional<runtime::Animation> animation_;
   QString problem_;
   std::uint64_t inputs_version_ = 0;
+  std::shared_ptr<const character::LoadedCharacter> character_;
+  std::vector<rig::CharacterTarget> character_targets_;
+  std::uint64_t animation_builds_ = 0;  // animation() made anew
+  std::uint64_t targets_version_ = 0;   // the character or its bindings changed
+  std::optional<exporter::CharacterTake> character_take_;
+  std::pair<std::uint64_t, std::uint64_t> character_take_at_{0, 0};
 };
 
 }  // namespace ilme::studio
