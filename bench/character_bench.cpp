@@ -125,6 +125,20 @@ int main(int argc, char** argv) {
                 truth.size(), (demo / "out" / "demo.ilmeanim").string().c_str());
     std::printf("  default head, ARKit morph JawOpen vs truth jaw opening: r = %.4f\n",
                 pearson(on_head, truth));
+    // The file's own weights (ilme process writes the 52 ARKit curves, .ilmeanim version 2), as a
+    // game playing it with the runtime library reads them.
+    if (const int jaw_open = animation.findMorph("JawOpen"); jaw_open >= 0) {
+      std::vector<double> from_file;
+      for (const runtime::Take& take : animation.takes) {
+        for (std::int32_t t : take.times_ms) {
+          from_file.push_back(runtime::sampleMorph(take, static_cast<std::size_t>(jaw_open), t));
+        }
+      }
+      std::printf("  the file's own JawOpen weights (runtime::sampleMorph) vs truth: r = %.4f\n",
+                  pearson(from_file, truth));
+    } else {
+      std::printf("  the file has no morph weights (made before ilme process wrote them)\n");
+    }
     if (have_robot) {
       std::printf("  RobotExpressive, morph Surprised (<- arkit:JawOpen) vs truth: r = %.4f\n",
                   pearson(on_robot, truth));

@@ -160,3 +160,31 @@ TEST_CASE("bad character files are refused with what they are and what they have
     CHECK_THROWS_WITH(loadCharacter(dir.path() / "nothing.glb"), Catch::Contains("nothing.glb"));
   }
 }
+
+TEST_CASE("a real VRM 0.x avatar loads facing +Z with its humanoid bones, left on +X") {
+  const LoadedCharacter avatar =
+      loadCharacter(ilme::test::testData() / "characters" / "cryptovoxels.vrm");
+  CHECK(avatar.format == CharacterFormat::vrm0);
+  CHECK(avatar.skinned);
+  CHECK(avatar.character.validate().ok());
+  // VRM 0.x faces -Z: half a turn about +Y into the head frame.
+  CHECK(std::abs(avatar.head_from_model.w) < 1e-9);
+  CHECK(std::abs(std::abs(avatar.head_from_model.y) - 1.0) < 1e-9);
+  REQUIRE(avatar.humanoid.count("head") == 1);
+  CHECK(avatar.humanoid.at("head") == "Head");
+  CHECK(avatar.humanoid.at("leftFoot") == "Left ankle");
+  // The feet point forward (+Z), the avatar's left leg is on +X (the actor's left), the head is
+  // above the hips: read from the file's own humanoid map, after the conversion.
+  const auto rest = avatar.character.skeleton.restModelFromBone();
+  const auto at = [&](const std::string& role) {
+    return rest[static_cast<std::size_t>(*avatar.character.skeleton.find(avatar.humanoid.at(role)))]
+               [3];
+  };
+  CHECK(at("leftToes").z > at("leftFoot").z + 0.02);
+  CHECK(at("rightToes").z > at("rightFoot").z + 0.02);
+  CHECK(at("leftUpperLeg").x > at("rightUpperLeg").x + 0.05);
+  CHECK(at("leftHand").x > at("rightHand").x + 0.2);
+  CHECK(at("head").y > at("hips").y + 0.3);
+  // The KHR extensions it uses are known or named; no morph targets here.
+  CHECK(avatar.morphNames().empty());
+}

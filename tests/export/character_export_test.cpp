@@ -694,3 +694,57 @@ TEST_CASE("the Live Link and channel CSVs onto a character follow its bindings")
   CHECK(out.find("--take") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "two.csv"));
 }
+
+TEST_CASE("takes onto a real VRM avatar drive its humanoid head and neck and keep its VRM data") {
+  test::TempDir dir;
+  const std::filesystem::path vrm = test::testData() / "characters" / "cryptovoxels.vrm";
+  const character::LoadedCharacter avatar = character::loadCharacter(vrm);
+  const rig::RigProfile rig = defaultRig();
+  const auto targets = rig::bindCharacter(rig, avatar.boneNames(), avatar.morphNames(),
+                                          avatar.humanoid, "rig", "cryptovoxels.vrm");
+  std::set<std::string> driven;
+  for (const rig::CharacterTarget& t : targets) driven.insert(t.target);
+  CHECK(driven == std::set<std::string>{"Head", "Neck"});
+  const exporter::TakeTracks take = test::syntheticTake("line_001");
+  const exporter::CharacterTake on = exporter::evaluateTake(avatar, targets, rig, take);
+  writeBytes(dir / "avatar.glb", exporter::encodeCharacterGlb(avatar, {on}));
+  const ReadBack out = readBack(dir / "avatar.glb");
+  const ReadBack in = readBack(vrm);
+  CHECK(out.model.extensions.count("VRM") == 1);  // the humanoid and meta kept
+  CHECK(out.model.nodes.size() == in.model.nodes.size());
+  REQUIRE(out.model.animations.size() == 1);
+  const std::vector<float> head_q =
+      out.channel(out.model.animations[0], out.node("Head"), "rotation");
+  const std::vector<float> neck_q =
+      out.channel(out.model.animations[0], out.node("Neck"), "rotation");
+  REQUIRE(head_q.size() == 4 * take.sampleCount());
+  REQUIRE(neck_q.size() == 4 * take.sampleCount());
+  // Posed by the written keys, the head turns in the head frame as the take's neck says, though
+  // the file faces -Z (VRM 0.x): the half turn is undone, not mirrored.
+  const auto& skeleton = avatar.character.skeleton;
+  const auto rest = skeleton.restModelFromBone();
+  for (std::size_t s : {0u, 6u, 13u, 19u}) {
+    character::Pose pose;
+    pose.bones.resize(skeleton.bones.size());
+    const auto set = [&](const std::string& bone, const std::vector<float>& q) {
+      const int b = *skeleton.find(bone);
+      const glm::dquat local(q[s * 4 + 3], q[s * 4], q[s * 4 + 1], q[s * 4 + 2]);
+      pose.bones[static_cast<std::size_t>(b)].rotation =
+          glm::inverse(avatar.file_rest[static_cast<std::size_t>(b)].rotation) * local;
+    };
+    set("Head", head_q);
+    set("Neck", neck_q);
+    const auto posed = character::posedModelFromBone(skeleton, pose);
+    const std::size_t h = static_cast<std::size_t>(*skeleton.find("Head"));
+    const glm::dquat turned =
+        glm::normalize(glm::quat_cast(glm::dmat3(posed[h]) * glm::inverse(glm::dmat3(rest[h]))));
+    const glm::dquat want = glm::normalize(take.bones[0].rotations[s]);
+    INFO("sample " << s);
+    CHECK(std::abs(glm::dot(turned, want)) == Approx(1.0).margin(1e-6));
+  }
+  const std::set<std::string> before = problems(vrm, dir);
+  for (const std::string& p : problems(dir / "avatar.glb", dir)) {
+    INFO(p);
+    CHECK(before.count(p) == 1);
+  }
+}
