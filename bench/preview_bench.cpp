@@ -30,7 +30,9 @@ double seconds(Clock::time_point since) {
 
 void run(const std::string& label, const character::LoadedCharacter& loaded, int frames) {
   preview::RenderOptions options;  // 640x480
+  const auto open_start = Clock::now();
   preview::HeadRenderer renderer(options, loaded.character, preview::headBoneOf(loaded));
+  const double open_s = seconds(open_start);
   renderer.bindBones(loaded.boneNames());
   renderer.frame();
   const std::vector<std::string> morphs = loaded.morphNames();
@@ -61,9 +63,9 @@ void run(const std::string& label, const character::LoadedCharacter& loaded, int
   const double total_s = seconds(start);
   std::printf(
       "  %-16s %6zu triangles %3zu morphs %3zu bones: %6.1f fps (morph+skin %.2f ms, raster+read "
-      "%.2f ms per frame)\n",
+      "%.2f ms per frame; renderer made in %.3f s)\n",
       label.c_str(), loaded.character.triangleCount(), morphs.size(), bones, frames / total_s,
-      1000.0 * pose_s / frames, 1000.0 * render_s / frames);
+      1000.0 * pose_s / frames, 1000.0 * render_s / frames, open_s);
 }
 
 }  // namespace
@@ -77,7 +79,10 @@ int main(int argc, char** argv) {
     const std::filesystem::path robot =
         std::filesystem::path(ILME_SOURCE_TESTS) / "data" / "characters" / "RobotExpressive.glb";
     if (std::filesystem::exists(robot)) {
-      run("RobotExpressive", character::loadCharacter(robot), frames);
+      const auto load_start = Clock::now();
+      const character::LoadedCharacter loaded = character::loadCharacter(robot);
+      std::printf("  (RobotExpressive.glb loaded in %.3f s)\n", seconds(load_start));
+      run("RobotExpressive", loaded, frames);
     } else {
       std::printf("  RobotExpressive: %s is absent, skipped\n", robot.string().c_str());
     }

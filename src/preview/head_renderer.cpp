@@ -255,7 +255,7 @@ struct HeadRenderer::Impl {
           chunk.buffer = new scene::SMeshBuffer();
           video::SMaterial& m = chunk.buffer->Material;
           m.Lighting = true;
-          m.NormalizeNormals = true;
+          m.NormalizeNormals = false;  // update() writes unit normals
           m.BackfaceCulling = true;
           // The material's colour lights as the .b3d brush of the default head does.
           m.ColorMaterial = video::ECM_NONE;
@@ -382,7 +382,9 @@ struct HeadRenderer::Impl {
           if (v.weights[k] > 0.0f) m += v.weights[k] * skin[v.joints[k]];
         }
         pos[i] = glm::vec3(m * glm::vec4(pos[i], 1.0f));
-        nrm[i] = glm::mat3(m) * nrm[i];
+        const glm::vec3 n = glm::mat3(m) * nrm[i];
+        const float length = glm::length(n);
+        nrm[i] = length > 0.0f ? n / length : part.vertices[i].normal;
       }
     }
     for (Chunk& chunk : chunks) {
