@@ -268,10 +268,34 @@ void MainWindow::buildMenus() {
     loadCharacter(fspath(file));
   });
   connect(ui_->actionExportCharacter, &QAction::triggered, this, [this] {
-    const QString target =
-        QFileDialog::getSaveFileName(this, tr("Export takes onto character"),
-                                     projectFolder(*document_), tr("glTF binary (*.glb)"));
-    if (!target.isEmpty()) exportTakesOntoCharacter(fspath(target));
+    QString filter;
+    const QString target = QFileDialog::getSaveFileName(
+        this, tr("Export takes onto character"), projectFolder(*document_),
+        tr("glTF binary, the character with every take (*.glb);;CSV of its bindings, every take "
+           "(*.csv);;Live Link Face CSV of its bindings, one take (*.csv)"),
+        &filter);
+    if (target.isEmpty()) return;
+    exporter::CharacterOutput format = exporter::CharacterOutput::glb;
+    if (filter.startsWith("CSV")) format = exporter::CharacterOutput::channel_csv;
+    std::string take;
+    if (filter.startsWith("Live Link")) {
+      format = exporter::CharacterOutput::livelink;
+      QStringList names;
+      try {
+        for (const runtime::Take& t : animation::readAnimationFile(animation_file_).takes) {
+          names << QString::fromStdString(t.name);
+        }
+      } catch (const std::exception& error) {
+        showError(tr("Cannot export onto the character"), QString::fromStdString(error.what()));
+        return;
+      }
+      bool chosen = false;
+      take = QInputDialog::getItem(this, tr("Export takes onto character"),
+                                   tr("This format holds one take:"), names, 0, false, &chosen)
+                 .toStdString();
+      if (!chosen) return;
+    }
+    exportTakesOntoCharacter(fspath(target), take, format);
   });
   ui_->actionExportCharacter->setEnabled(false);
   connect(document_, &StudioDocument::characterChanged, this, [this] {
@@ -674,7 +698,8 @@ bool MainWindow::loadCharacter(const fs::path& file) {
   return true;
 }
 
-bool MainWindow::exportTakesOntoCharacter(const fs::path& output, const std::string& take) {
+bool MainWindow::exportTakesOntoCharacter(const fs::path& output, const std::string& take,
+                                          exporter::CharacterOutput format) {
   const character::LoadedCharacter* loaded = document_->character();
   if (loaded == nullptr) {
     showError(tr("Cannot export onto the character"),
@@ -691,6 +716,7 @@ bool MainWindow::exportTakesOntoCharacter(const fs::path& output, const std::str
     request.animation = animation_file_;
     request.output = output;
     request.take = take;
+    request.format = format;
     const exporter::CharacterExportSummary summary =
         exporter::exportTakesOntoCharacter(*loaded, document_->characterTargets(), document_->rig(),
                                            animation::readAnimationFile(animation_file_), request);

@@ -148,4 +148,10 @@ TEST_CASE("Export takes onto character writes the processed takes onto the loade
   // The robot's own 14 animations are kept and the take "full" added.
   CHECK(bytes.find("\"full\"") != std::string::npos);
   CHECK(bytes.find("\"Dance\"") != std::string::npos);
+  // The channel CSV of the same bindings: the robot's Head and Neck columns.
+  const std::filesystem::path csv = studio.capture.dir / "robot-takes.csv";
+  REQUIRE(studio.window.exportTakesOntoCharacter(csv, {}, exporter::CharacterOutput::channel_csv));
+  const std::string header = test::readText(csv).substr(0, test::readText(csv).find('\n'));
+  CHECK(header.find("Head.qw") != std::string::npos);
+  CHECK(header.find("Neck.qw") != std::string::npos);
 }

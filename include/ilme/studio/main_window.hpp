@@ -20,6 +20,7 @@
 #include <string>
 
 #include "ilme/export/animation_export.hpp"
+#include "ilme/export/character_export.hpp"
 
 class QAction;
 class QLabel;
@@ -96,9 +97,10 @@ class MainWindow : public QMainWindow {
   // What the importer left out is shown as a warning (lastWarning). False on failure (shown).
   bool loadCharacter(const std::filesystem::path& file);
   // "Export takes onto character": the processed takes (animationFile(); every take when `take`
-  // is empty) onto the project's character through the document's bindings, as .glb. False on
-  // failure (shown).
-  bool exportTakesOntoCharacter(const std::filesystem::path& output, const std::string& take = {});
+  // is empty) onto the project's character through the document's bindings: the character as
+  // .glb, or the channel CSV / Live Link CSV (one take) of its bindings. False on failure (shown).
+  bool exportTakesOntoCharacter(const std::filesystem::path& output, const std::string& take = {},
+                                exporter::CharacterOutput format = exporter::CharacterOutput::glb);
   const QString& lastWarning() const { return last_warning_; }
 
   // Asked when unsaved changes would be lost (close, open, new): Save, Discard or Cancel. Tests
