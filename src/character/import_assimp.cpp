@@ -8,6 +8,8 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
 #include <map>
 
 #include "character_import_support.hpp"
@@ -57,6 +59,53 @@ glm::dmat4 fbxHeadFromFile(const aiScene& scene, std::vector<std::string>& notes
   m[front][2] = front_sign;
   const double scale = unit_cm / 100.0;
   return glm::scale(glm::dmat4(1.0), glm::dvec3(scale)) * m;
+}
+
+// The file's animations on the skeleton's bones. Only the root's keys need converting (the
+// children's local transforms stay in the file's units under the converted root); a root key
+// keeps the root's rest for the parts it does not key. Scale keys are left out: the export writes
+// bones without scale.
+void readFileAnimations(const aiScene& scene, const std::map<std::string, int>& bone_by_name,
+                        const glm::dmat4& head_from_file, LoadedCharacter& out) {
+  for (unsigned a = 0; a < scene.mNumAnimations; ++a) {
+    const aiAnimation& source = *scene.mAnimations[a];
+    const double ticks_per_s = source.mTicksPerSecond > 0.0 ? source.mTicksPerSecond : 25.0;
+    FileAnimation animation;
+    animation.name =
+        source.mName.length > 0 ? source.mName.C_Str() : "animation_" + std::to_string(a);
+    for (unsigned c = 0; c < source.mNumChannels; ++c) {
+      const aiNodeAnim& keys = *source.mChannels[c];
+      const auto bone = bone_by_name.find(keys.mNodeName.C_Str());
+      if (bone == bone_by_name.end()) continue;
+      FileAnimation::Channel channel;
+      channel.bone = bone->second;
+      const Bone& rest = out.character.skeleton.bones[static_cast<std::size_t>(bone->second)];
+      const bool root = rest.parent < 0;
+      const NodeRest file_rest = out.file_rest[static_cast<std::size_t>(bone->second)];
+      const auto convert = [&](const glm::dvec3& t, const glm::dquat& r) {
+        return decompose(head_from_file * glm::translate(glm::dmat4(1.0), t) * glm::mat4_cast(r) *
+                         glm::scale(glm::dmat4(1.0), file_rest.scale));
+      };
+      for (unsigned k = 0; k < keys.mNumPositionKeys; ++k) {
+        const aiVectorKey& key = keys.mPositionKeys[k];
+        glm::dvec3 t(key.mValue.x, key.mValue.y, key.mValue.z);
+        if (root) t = convert(t, file_rest.rotation).translation;
+        channel.translation_times_s.push_back(key.mTime / ticks_per_s);
+        channel.translations.push_back(t);
+      }
+      for (unsigned k = 0; k < keys.mNumRotationKeys; ++k) {
+        const aiQuatKey& key = keys.mRotationKeys[k];
+        glm::dquat r(key.mValue.w, key.mValue.x, key.mValue.y, key.mValue.z);
+        if (root) r = convert(file_rest.translation, r).rotation;
+        channel.rotation_times_s.push_back(key.mTime / ticks_per_s);
+        channel.rotations.push_back(glm::normalize(r));
+      }
+      if (!channel.translations.empty() || !channel.rotations.empty()) {
+        animation.channels.push_back(std::move(channel));
+      }
+    }
+    if (!animation.channels.empty()) out.file_animations.push_back(std::move(animation));
+  }
 }
 
 }  // namespace
@@ -270,6 +319,7 @@ LoadedCharacter loadAssimpCharacter(const std::filesystem::path& path,
       out.character.parts.push_back(std::move(part));
     }
   }
+  readFileAnimations(*scene, bone_by_name, head_from_file, out);
   finishImport(out, options);
   return out;
 }

@@ -216,9 +216,7 @@ QJsonObject parseJson(const QByteArray& text, const std::string& where) {
   return doc.object();
 }
 
-Glb readGlb(const std::filesystem::path& path) {
-  const std::vector<std::uint8_t> bytes = readBytes(path);
-  const std::string where = path.string();
+Glb parseGlb(const std::vector<std::uint8_t>& bytes, const std::string& where) {
   const auto u32 = [&](std::size_t at) {
     std::uint32_t v = 0;
     if (at + 4 > bytes.size()) throw InputError(where + ": the .glb is cut short");
@@ -247,6 +245,8 @@ Glb readGlb(const std::filesystem::path& path) {
   if (!have_json) throw InputError(where + ": the .glb has no JSON chunk");
   return glb;
 }
+
+Glb readGlb(const std::filesystem::path& path) { return parseGlb(readBytes(path), path.string()); }
 
 // A .gltf with its buffers and images embedded into one binary chunk.
 Glb embedGltf(const std::filesystem::path& path, std::vector<std::string>& notes) {
@@ -390,6 +390,60 @@ int appendFloats(Glb& glb, QJsonArray& views, QJsonArray& accessors, const std::
   return static_cast<int>(accessors.size() - 1);
 }
 
+// An assimp file's own animations (FileAnimation) as glTF animations on the nodes encodeGlb wrote
+// (node index = bone index), each channel LINEAR on its own key times; a name the takes also use
+// gets " (file)" so the takes keep theirs.
+void appendFileAnimations(Glb& glb, const std::vector<character::FileAnimation>& file_animations) {
+  QJsonArray views = glb.json.value("bufferViews").toArray();
+  QJsonArray accessors = glb.json.value("accessors").toArray();
+  QJsonArray animations = glb.json.value("animations").toArray();
+  std::vector<QString> names;
+  for (const auto& a : animations) names.push_back(a.toObject().value("name").toString());
+  for (const character::FileAnimation& animation : file_animations) {
+    QJsonArray samplers, channels;
+    const auto add = [&](int node, const char* path, const std::vector<double>& times_s,
+                         const std::vector<float>& values, int components, const char* type) {
+      std::vector<float> times(times_s.begin(), times_s.end());
+      const QJsonObject sampler{
+          {"input", appendFloats(glb, views, accessors, times, 1, "SCALAR", true)},
+          {"output", appendFloats(glb, views, accessors, values, components, type, false)},
+          {"interpolation", "LINEAR"}};
+      samplers.append(sampler);
+      channels.append(QJsonObject{{"sampler", static_cast<int>(samplers.size() - 1)},
+                                  {"target", QJsonObject{{"node", node}, {"path", path}}}});
+    };
+    for (const character::FileAnimation::Channel& channel : animation.channels) {
+      if (!channel.translations.empty()) {
+        std::vector<float> values;
+        for (const glm::dvec3& t : channel.translations) {
+          values.insert(values.end(), {static_cast<float>(t.x), static_cast<float>(t.y),
+                                       static_cast<float>(t.z)});
+        }
+        add(channel.bone, "translation", channel.translation_times_s, values, 3, "VEC3");
+      }
+      if (!channel.rotations.empty()) {
+        std::vector<float> values;
+        glm::dquat previous(1.0, 0.0, 0.0, 0.0);
+        for (std::size_t k = 0; k < channel.rotations.size(); ++k) {
+          glm::dquat q = channel.rotations[k];
+          if (k > 0 && glm::dot(q, previous) < 0.0) q = -q;  // LINEAR takes the short way
+          previous = q;
+          values.insert(values.end(), {static_cast<float>(q.x), static_cast<float>(q.y),
+                                       static_cast<float>(q.z), static_cast<float>(q.w)});
+        }
+        add(channel.bone, "rotation", channel.rotation_times_s, values, 4, "VEC4");
+      }
+    }
+    QString name = QString::fromStdString(animation.name);
+    while (std::find(names.begin(), names.end(), name) != names.end()) name += " (file)";
+    names.push_back(name);
+    animations.append(QJsonObject{{"name", name}, {"samplers", samplers}, {"channels", channels}});
+  }
+  glb.json["bufferViews"] = views;
+  glb.json["accessors"] = accessors;
+  glb.json["animations"] = animations;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& loaded,
@@ -416,6 +470,12 @@ std::vector<std::uint8_t> encodeCharacterGlb(const character::LoadedCharacter& l
     for (const CharacterTake& take : takes) tracks.push_back(tracksOnCharacter(loaded, take));
     GltfSummary gltf;
     std::vector<std::uint8_t> bytes = encodeGlb(loaded.character, tracks, options, &gltf);
+    if (!loaded.file_animations.empty()) {
+      Glb with_animations = parseGlb(bytes, loaded.path.string());
+      appendFileAnimations(with_animations, loaded.file_animations);
+      bytes = writeGlbBytes(with_animations);
+      summary.animations_kept = loaded.file_animations.size();
+    }
     summary.takes = takes.size();
     summary.bytes = bytes.size();
     if (!takes.empty()) {

@@ -529,7 +529,38 @@ TEST_CASE(
     }
     const auto targets = rig::bindCharacter(rig, c.boneNames(), c.morphNames(), {}, "rig", name);
     const auto on = exporter::evaluateTake(c, targets, rig, test::syntheticTake("line_001"));
-    writeBytes(dir / (std::string(name) + ".glb"), exporter::encodeCharacterGlb(c, {on}));
+    exporter::CharacterExportSummary summary;
+    writeBytes(dir / (std::string(name) + ".glb"), exporter::encodeCharacterGlb(c, {on}, &summary));
+    if (std::string(name) == "robot.fbx") {
+      // Blender bakes the robot's 14 animations into the FBX; each comes out again in the glb,
+      // as long as the original (within a frame at 24 fps), beside the take.
+      CHECK(c.file_animations.size() == c.animations);
+      CHECK(summary.animations_kept == c.file_animations.size());
+      const ReadBack in = readBack(robot());
+      const ReadBack out = readBack(dir / "robot.fbx.glb");
+      CHECK(out.animation("line_001") != nullptr);
+      const auto duration = [](const ReadBack& r, const tinygltf::Animation& a) {
+        double end = 0.0;
+        for (const auto& s : a.samplers) {
+          for (float t : r.floats(s.input)) end = std::max(end, static_cast<double>(t));
+        }
+        return end;
+      };
+      std::string kept_names;
+      for (const tinygltf::Animation& a : out.model.animations) kept_names += a.name + "; ";
+      INFO(kept_names);
+      for (const tinygltf::Animation& original : in.model.animations) {
+        INFO(original.name);
+        const tinygltf::Animation* kept = nullptr;
+        for (const tinygltf::Animation& a : out.model.animations) {
+          // Blender names an FBX take "Armature|Action_Armature".
+          if (a.name.find("|" + original.name + "_") != std::string::npos) kept = &a;
+        }
+        REQUIRE(kept != nullptr);
+        CHECK(kept->channels.size() > 10);
+        CHECK(duration(out, *kept) == Approx(duration(in, original)).margin(1.0 / 24.0));
+      }
+    }
     std::string report;
     test::validateGltf(dir / (std::string(name) + ".glb"), report, dir);
     INFO(report);

@@ -46,6 +46,21 @@ struct NodeRest {
   glm::dvec3 scale{1.0};
 };
 
+// One of the file's own animations as assimp reads it (FBX, Collada; a glTF keeps its own in the
+// file), on the skeleton's bones: per channel the node's local translation and rotation keys as
+// the file has them, the root's axis and unit conversion applied, times in seconds.
+struct FileAnimation {
+  struct Channel {
+    int bone = -1;  // index into skeleton.bones
+    std::vector<double> translation_times_s;
+    std::vector<glm::dvec3> translations;
+    std::vector<double> rotation_times_s;
+    std::vector<glm::dquat> rotations;
+  };
+  std::string name;
+  std::vector<Channel> channels;
+};
+
 struct LoadedCharacter {
   std::filesystem::path path;
   CharacterFormat format = CharacterFormat::other;
@@ -59,10 +74,11 @@ struct LoadedCharacter {
   std::vector<NodeRest> file_rest;
   // Humanoid bone names from VRM (e.g. "head" -> "J_Bip_C_Head"), when the file has them.
   std::map<std::string, std::string> humanoid;
-  std::vector<std::string> notes;  // what was left out or is missing, one sentence each
-  std::size_t animations = 0;      // the file's own animations
-  std::size_t images = 0;          // images the file declares
-  bool skinned = false;            // some mesh is bound to a skeleton
+  std::vector<std::string> notes;              // what was left out or is missing, one sentence each
+  std::size_t animations = 0;                  // the file's own animations
+  std::vector<FileAnimation> file_animations;  // assimp formats only (see FileAnimation)
+  std::size_t images = 0;                      // images the file declares
+  bool skinned = false;                        // some mesh is bound to a skeleton
 
   // Bone names in skeleton order; morph target names over all meshes (first-seen order).
   std::vector<std::string> boneNames() const;

@@ -12,7 +12,8 @@
 // A .glb / .vrm input is copied as it is (every node, mesh, material, image, animation, extension
 // and extra kept; the new data appended to its binary chunk); a .gltf has its buffers and images
 // embedded; FBX, Collada and other assimp formats are written from the loaded Character
-// (meshes, skin, morph targets, base-colour textures; not their own animations).
+// (meshes, skin, morph targets, base-colour textures) with their own animations' translation and
+// rotation keys (character::FileAnimation; scale keys are left out).
 #pragma once
 
 #include <filesystem>
