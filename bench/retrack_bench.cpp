@@ -9,8 +9,12 @@
 //   from the video, decoding and detecting the span (videoCandidates, what the studio does on a
 //   project tracked earlier).
 // Also the usual case: the same correction with the default rejoin (1 px for 5 frames).
+// Then the studio's own drag (StudioDocument::correct: re-track, gap filling, one undo step),
+// after the studio's Track pass kept the candidates the tracker saw (keep_candidates), and
+// without them (decoding the video around the correction).
 //
 // Usage: retrack_bench [--fresh]
+#include <QCoreApplication>
 #include <QFile>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -26,6 +30,7 @@
 #include "ilme/markers/detections_csv.hpp"
 #include "ilme/markers/tracker.hpp"
 #include "ilme/model/clip_csv.hpp"
+#include "ilme/studio/studio_document.hpp"
 #include "ilme/synth/capture.hpp"
 
 namespace fs = std::filesystem;
@@ -95,6 +100,32 @@ int main(int argc, char** argv) {
   CandidateList list_again(frames);
   run("default rejoin (1 px for 5 frames), detections in memory:", list_again, RetrackOptions{});
   auto decoded_again = videoCandidates(video, calibration);
-  run("default rejoin, decoding the video (the studio's drag):", *decoded_again, RetrackOptions{});
+  run("default rejoin, decoding the video:", *decoded_again, RetrackOptions{});
+
+  // The studio: Track keeps the candidates, then a drag corrects on the document.
+  int app_argc = 1;
+  char app_name[] = "retrack_bench";
+  char* app_argv[] = {app_name, nullptr};
+  QCoreApplication app(app_argc, app_argv);
+  TrackVideoOptions keep;
+  keep.keep_candidates = true;
+  double t0 = now();
+  TrackVideoResult tracked = trackVideo(video, calibration, keep);
+  const double track_s = now() - t0;
+  std::printf("studio Track pass keeping the candidates: %.2f s (%zu frames kept)\n", track_s,
+              tracked.candidates.size());
+  auto dragMs = [&](bool kept) {
+    studio::StudioDocument document;
+    document.newFromVideo(video);
+    document.setCalibration(calibration);
+    if (kept) document.keepCandidates(tracked.candidates);
+    document.setTracks(tracked.tracks, tracked.summary);
+    const Frame& at = document.tracks()[kFrame];
+    const double start = now();
+    document.correct({{kFrame, marker, false, at.values[m * 3] + 6.0, at.values[m * 3 + 1]}});
+    return (now() - start) * 1000.0;
+  };
+  std::printf("%-58s %8.2f ms\n", "studio drag, detections kept:", dragMs(true));
+  std::printf("%-58s %8.2f ms\n", "studio drag, decoding the video:", dragMs(false));
   return 0;
 }

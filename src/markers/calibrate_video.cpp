@@ -264,6 +264,7 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
                        std::to_string(result.tracks.endMs()) + " ms; detect again from the video");
     }
     const auto& obs = tracker.update(frame);
+    if (options.keep_candidates) result.candidates.push_back(frame);
     Frame out(frame.time_ms, ids.size() * 3);
     for (std::size_t i = 0; i < ids.size(); ++i) {
       const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;

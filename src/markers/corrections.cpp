@@ -378,8 +378,10 @@ CorrectedTrackResult trackVideoCorrected(const std::filesystem::path& video,
   result.tracked = trackVideo(video, calibration, raw, progress, calibration_source);
   TrackVideoResult& tracked = result.tracked;
   if (!corrections.empty()) {
+    // The candidates the tracking pass kept, else the detections file, else decoding.
     std::unique_ptr<CandidateSource> candidates =
-        options.detections
+        options.keep_candidates ? std::make_unique<CandidateList>(tracked.candidates)
+        : options.detections
             ? std::make_unique<CandidateList>(CandidateList::fromDetectionsCsv(*options.detections))
             : videoCandidates(video, calibration);
     RetrackOptions retrack;

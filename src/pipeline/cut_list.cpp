@@ -4,11 +4,13 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <regex>
 #include <set>
 #include <sstream>
 
+#include "ilme/model/atomic_file.hpp"
 #include "ilme/model/csv.hpp"
 
 namespace ilme::pipeline {
@@ -210,6 +212,75 @@ CutList parseEdl(const std::string& text, double video_fps, const std::string& s
   }
   list.validate(source);
   return list;
+}
+
+std::string msToTimecode(std::int64_t ms, double fps) {
+  const int nominal = std::max(1, static_cast<int>(std::lround(fps)));
+  const std::int64_t frame =
+      std::llround(static_cast<double>(std::max<std::int64_t>(ms, 0)) * fps / 1000.0);
+  const std::int64_t seconds = frame / nominal;
+  std::ostringstream text;
+  text << std::setfill('0') << std::setw(2) << seconds / 3600 << ':' << std::setw(2)
+       << seconds / 60 % 60 << ':' << std::setw(2) << seconds % 60 << ':' << std::setw(2)
+       << frame % nominal;
+  return text.str();
+}
+
+std::string cutListToCsv(const CutList& cuts, const std::string& source) {
+  cuts.validate(source);
+  std::string out = "name,start,end\n";
+  for (const Take& take : cuts.takes) {
+    if (take.name.find_first_of(",\"\r\n") != std::string::npos) {
+      throw InputError(source + ": take '" + take.name +
+                       "' has a comma, quote or line break, which a CSV cut list cannot hold; "
+                       "rename the take");
+    }
+    out += take.name + "," + formatFixed(static_cast<double>(take.start_ms) / 1000.0, 3) + "," +
+           formatFixed(static_cast<double>(take.end_ms) / 1000.0, 3) + "\n";
+  }
+  return out;
+}
+
+std::string cutListToEdl(const CutList& cuts, double video_fps, const std::string& title,
+                         const std::string& source) {
+  cuts.validate(source);
+  if (!(video_fps > 0)) {
+    throw InputError(source + ": the video's frame rate is unknown; an EDL needs it");
+  }
+  std::string out = "TITLE: " + (title.empty() ? std::string("ilme takes") : title) + "\n";
+  out += "FCM: NON-DROP FRAME\n\n";
+  std::int64_t record_ms = 0;
+  int event = 0;
+  for (const Take& take : cuts.takes) {
+    if (take.name.find_first_of("\r\n") != std::string::npos) {
+      throw InputError(source + ": take '" + take.name + "' has a line break; rename the take");
+    }
+    std::ostringstream number;
+    number << std::setfill('0') << std::setw(3) << ++event;
+    out += number.str() + "  AX       V     C        " + msToTimecode(take.start_ms, video_fps) +
+           " " + msToTimecode(take.end_ms, video_fps) + " " + msToTimecode(record_ms, video_fps) +
+           " " + msToTimecode(record_ms + take.durationMs(), video_fps) + "\n";
+    out += "* FROM CLIP NAME: " + take.name + "\n\n";
+    record_ms += take.durationMs();
+  }
+  return out;
+}
+
+void writeCutList(const CutList& cuts, const std::filesystem::path& path, double video_fps) {
+  std::error_code ec;
+  bool edl = false;
+  if (std::filesystem::exists(path, ec)) {
+    const std::string text = readAll(path);
+    edl = text.find("TITLE:") != std::string::npos || containsTimecode(text);
+  } else {
+    std::string extension = path.extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    edl = extension == ".edl";
+  }
+  const std::string text = edl ? cutListToEdl(cuts, video_fps, path.stem().string(), path.string())
+                               : cutListToCsv(cuts, path.string());
+  writeFileAtomically(path, [&](std::ostream& out) { out << text; });
 }
 
 CutList readCutList(const std::filesystem::path& path, double video_fps) {

@@ -3,6 +3,7 @@
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <QPainterPath>
 #include <QWheelEvent>
 #include <algorithm>
 #include <array>
@@ -20,6 +21,34 @@ FrameView::FrameView(QWidget* parent) : QWidget(parent) {
   setMinimumSize(240, 160);
   setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
   setFocusPolicy(Qt::ClickFocus);
+  setMouseTracking(true);  // hover: the Track pane's blob scores and the magnifier
+}
+
+void FrameView::setBlobs(std::vector<FrameMark> blobs) {
+  blobs_ = std::move(blobs);
+  update();
+}
+
+void FrameView::setTrails(std::vector<FrameTrail> trails) {
+  trails_ = std::move(trails);
+  update();
+}
+
+void FrameView::setMagnifier(bool on) {
+  magnifier_ = on;
+  update();
+}
+
+std::optional<QPointF> FrameView::magnifiedPixel() const {
+  if (!magnifier_ || !hover_ || image_.isNull()) return std::nullopt;
+  if (auto mark = markAt(*hover_)) return QPointF(marks_[*mark].x, marks_[*mark].y);
+  return framePixelAt(*hover_);
+}
+
+void FrameView::leaveEvent(QEvent* event) {
+  hover_.reset();
+  if (magnifier_) update();
+  QWidget::leaveEvent(event);
 }
 
 void FrameView::setImage(const QImage& image) {
@@ -141,6 +170,14 @@ void FrameView::mouseMoveEvent(QMouseEvent* event) {
     return;
   }
   if (!pan_from_) {
+    if (event->buttons() == Qt::NoButton) {
+      hover_ = event->position();
+      if (magnifier_) update();
+      if (auto at = framePixelAt(event->position())) {
+        emit hovered(markAt(event->position()), at->x(), at->y(),
+                     event->globalPosition().toPoint());
+      }
+    }
     event->ignore();
     return;
   }
@@ -229,7 +266,30 @@ void FrameView::paintEvent(QPaintEvent*) {
   font.setPointSizeF(std::max(7.0, font.pointSizeF() * 0.85));
   painter.setFont(font);
   const QFontMetricsF metrics(font);
-  // Marks first; then each label at the first spot around its mark that overlaps no label placed
+  // Trails, then blobs, under the marks.
+  for (const FrameTrail& trail : trails_) {
+    for (std::size_t i = 0; i + 1 < trail.points.size(); ++i) {
+      QPen pen(trail.colours[i + 1], i < trail.current ? 1.6 : 1.2);
+      if (i >= trail.current) pen.setStyle(Qt::DashLine);
+      painter.setPen(pen);
+      painter.drawLine(target.topLeft() + trail.points[i] * scale,
+                       target.topLeft() + trail.points[i + 1] * scale);
+    }
+    for (std::size_t i = 0; i < trail.points.size(); ++i) {
+      painter.setPen(Qt::NoPen);
+      painter.setBrush(trail.colours[i]);
+      const double r = i == trail.current ? 2.5 : 1.6;
+      painter.drawEllipse(target.topLeft() + trail.points[i] * scale, r, r);
+    }
+  }
+  for (const FrameMark& blob : blobs_) {
+    const QPointF centre = target.topLeft() + QPointF(blob.x, blob.y) * scale;
+    const double r = std::max(2.5, blob.radius_px * scale);
+    painter.setPen(QPen(blob.colour, 1.0, Qt::DotLine));
+    painter.setBrush(Qt::NoBrush);
+    painter.drawEllipse(centre, r, r);
+  }
+  // Marks; then each label at the first spot around its mark that overlaps no label placed
   // before it and no other mark (else the first spot).
   std::vector<QRectF> taken;
   std::vector<std::pair<QPointF, double>> circles;
@@ -279,6 +339,45 @@ void FrameView::paintEvent(QPaintEvent*) {
     painter.setPen(mark.colour);
     painter.drawText(baseline, mark.label);
   }
+  paintMagnifier(painter, target);
+}
+
+void FrameView::paintMagnifier(QPainter& painter, const QRectF& target) {
+  const std::optional<QPointF> centre_px = magnifiedPixel();
+  if (!centre_px) return;
+  const double scale = target.width() / image_.width() * kMagnification;
+  const double r = kMagnifierRadius;
+  // Up and to the right of the mouse, kept inside the widget.
+  QPointF centre = *hover_ + QPointF(r + 16.0, -r - 16.0);
+  centre.setX(centre.x() + r > width() ? hover_->x() - r - 16.0 : centre.x());
+  centre.setY(centre.y() - r < 0 ? hover_->y() + r + 16.0 : centre.y());
+  QPainterPath circle;
+  circle.addEllipse(centre, r, r);
+  painter.save();
+  painter.setClipPath(circle);
+  painter.fillPath(circle, QColor(24, 26, 30));
+  const QRectF source(centre_px->x() - r / scale, centre_px->y() - r / scale, 2 * r / scale,
+                      2 * r / scale);
+  painter.setRenderHint(QPainter::SmoothPixmapTransform, false);
+  painter.drawImage(QRectF(centre - QPointF(r, r), QSizeF(2 * r, 2 * r)), image_, source);
+  auto at = [&](double x, double y) { return centre + (QPointF(x, y) - *centre_px) * scale; };
+  for (const FrameMark& blob : blobs_) {
+    painter.setPen(QPen(blob.colour, 1.0, Qt::DotLine));
+    painter.setBrush(Qt::NoBrush);
+    const double br = std::max(3.0, blob.radius_px * scale);
+    painter.drawEllipse(at(blob.x, blob.y), br, br);
+  }
+  for (const FrameMark& mark : marks_) {
+    painter.setPen(QPen(mark.colour, 1.5));
+    painter.setBrush(Qt::NoBrush);
+    const QPointF p = at(mark.x, mark.y);
+    painter.drawLine(p - QPointF(6, 0), p + QPointF(6, 0));
+    painter.drawLine(p - QPointF(0, 6), p + QPointF(0, 6));
+  }
+  painter.restore();
+  painter.setPen(QPen(QColor(230, 230, 230), 1.5));
+  painter.setBrush(Qt::NoBrush);
+  painter.drawEllipse(centre, r, r);
 }
 
 }  // namespace ilme::studio

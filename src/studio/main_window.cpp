@@ -439,6 +439,39 @@ void MainWindow::offerRecovery() {
   }
 }
 
+bool MainWindow::offerUnsavedRecovery() {
+  const std::optional<fs::path> recovery = StudioDocument::newestUnsavedRecovery();
+  if (!recovery) return false;
+  QString video;
+  try {
+    video = qpath(pipeline::loadProject(*recovery).sources.video);
+  } catch (const std::exception&) {
+    StudioDocument::discardUnsavedRecovery(*recovery);  // damaged: nothing to offer
+    return false;
+  }
+  const QString when = QFileInfo(qpath(*recovery)).lastModified().toString("yyyy-MM-dd hh:mm:ss");
+  const QString question = tr("The studio stopped on %1 with unsaved edits to a new project on "
+                              "%2 that was never saved. Restore it?")
+                               .arg(when, video);
+  const QMessageBox::StandardButton answer =
+      recovery_prompt_
+          ? recovery_prompt_(question)
+          : QMessageBox::question(this, tr("Restore unsaved edits"), question,
+                                  QMessageBox::Yes | QMessageBox::No, QMessageBox::Yes);
+  if (answer != QMessageBox::Yes) {
+    StudioDocument::discardUnsavedRecovery(*recovery);
+    return false;
+  }
+  try {
+    document_->restoreUnsaved(*recovery);
+  } catch (const std::exception& error) {
+    showError(tr("Cannot restore the unsaved edits"), QString::fromStdString(error.what()));
+    return false;
+  }
+  statusBar()->showMessage(tr("Restored the new project's unsaved edits; save to keep them"), 8000);
+  return true;
+}
+
 void MainWindow::setRecoveryPrompt(
     std::function<QMessageBox::StandardButton(const QString&)> prompt) {
   recovery_prompt_ = std::move(prompt);

@@ -119,6 +119,10 @@ int runStudio(int argc, char** argv) {
   bool opened = true;
   if (!args.project.empty()) opened = window.openProject(args.project);
   if (!args.video.empty()) opened = window.newProjectFromVideo(args.video);
+  // A new project that was never saved, left by a crash or kill: offered at a plain start.
+  if (args.project.empty() && args.video.empty() && args.screenshot.empty()) {
+    window.offerUnsavedRecovery();
+  }
   if (!args.tab.empty()) {
     for (int t = 0; t < window.panes()->count(); ++t) {
       if (window.panes()->tabText(t).compare(QString::fromStdString(args.tab),

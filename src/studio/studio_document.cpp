@@ -1,6 +1,7 @@
 #include "ilme/studio/studio_document.hpp"
 
 #include <QDateTime>
+#include <QStandardPaths>
 #include <QTimer>
 #include <QUndoCommand>
 #include <QUndoStack>
@@ -11,9 +12,11 @@
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/gap_fill.hpp"
 #include "ilme/model/assets.hpp"
+#include "ilme/model/atomic_file.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/model/track_states.hpp"
 #include "ilme/pipeline/animate.hpp"
+#include "ilme/pipeline/cut_list.hpp"
 #include "ilme/pipeline/process.hpp"
 
 namespace ilme::studio {
@@ -114,6 +117,42 @@ fs::path StudioDocument::recoveryPath(const fs::path& project_file) {
   return recoverySibling(project_file, ".recovery.json");
 }
 
+fs::path StudioDocument::unsavedRecoveryFolder() {
+  const QByteArray chosen = qgetenv("ILME_RECOVERY_DIR");
+  if (!chosen.isEmpty()) return fs::path(chosen.toStdString());
+  return fs::path(
+             QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation).toStdString()) /
+         "recovery";
+}
+
+std::optional<fs::path> StudioDocument::newestUnsavedRecovery() {
+  std::error_code ec;
+  const fs::path folder = unsavedRecoveryFolder();
+  std::optional<fs::path> newest;
+  fs::file_time_type newest_time{};
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::string suffix = ".recovery.json";
+    if (name.rfind(".unsaved-", 0) != 0 || name.size() < suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      continue;
+    }
+    const fs::file_time_type when = fs::last_write_time(entry.path(), ec);
+    if (!newest || when > newest_time) {
+      newest = entry.path();
+      newest_time = when;
+    }
+  }
+  return newest;
+}
+
+// The recovery file with this suffix of the current project: beside its file, or, never saved,
+// in unsavedRecoveryFolder() named after its video.
+fs::path StudioDocument::recoveryFile(const std::string& suffix) const {
+  if (hasFile()) return recoverySibling(project_.file, suffix);
+  return unsavedRecoveryFolder() / (".unsaved-" + project_.sources.video.stem().string() + suffix);
+}
+
 bool StudioDocument::hasNewerRecovery(const fs::path& project_file) {
   std::error_code ec;
   const fs::path recovery = recoveryPath(project_file);
@@ -123,10 +162,14 @@ bool StudioDocument::hasNewerRecovery(const fs::path& project_file) {
 }
 
 void StudioDocument::autosave() {
-  if (!has_project_ || !hasFile()) return;
+  if (!has_project_) return;
   // Back at the saved state (undone to it): nothing to recover. (The stack says so before its
-  // cleanChanged updates modified_.)
-  if (!unsaved_ && undo_->isClean()) {
+  // cleanChanged updates modified_.) A project never saved: once it has an edit.
+  if (!hasFile() && undo_->index() == 0) {
+    if (undo_->count() > 0) discardRecovery();
+    return;
+  }
+  if (hasFile() && !unsaved_ && undo_->isClean()) {
     if (undo_->count() == 0) return;  // just opened or cleared: a recovery there is the user's
     discardRecovery();
     return;
@@ -139,40 +182,52 @@ void StudioDocument::autosave() {
 }
 
 void StudioDocument::writeRecovery() {
-  if (!has_project_ || !hasFile()) return;
+  if (!has_project_) return;
+  if (!hasFile()) ensureDirectory(unsavedRecoveryFolder());
   pipeline::Project recovery = project_;
   // Written first, so a recovery project never names files that are not there yet.
-  const fs::path corrections = recoverySibling(project_.file, ".recovery-corrections.csv");
+  const fs::path corrections = recoveryFile(".recovery-corrections.csv");
   markers::writeCorrectionsCsv(corrections_, corrections);
   recovery.sources.corrections = corrections;
   if (rig_modified_) {
-    const fs::path rig = recoverySibling(project_.file, ".recovery-rig.json");
+    const fs::path rig = recoveryFile(".recovery-rig.json");
     rig::writeRigProfile(rig_, rig);
     recovery.rig = rig;
   }
-  recovery.file = recoveryPath(project_.file);
+  recovery.file = recoveryFile(".recovery.json");
   pipeline::saveProject(recovery, recovery.file);
 }
 
 void StudioDocument::discardRecovery() {
-  if (!hasFile()) return;
+  if (!has_project_) return;
   std::error_code ignored;
   for (const char* suffix : {".recovery.json", ".recovery-corrections.csv", ".recovery-rig.json"}) {
-    fs::remove(recoverySibling(project_.file, suffix), ignored);
+    fs::remove(recoveryFile(suffix), ignored);
   }
 }
 
-void StudioDocument::restoreRecovery() {
-  const fs::path file = project_.file;
-  const pipeline::Project saved = project_;
-  pipeline::Project recovery = pipeline::loadProject(recoveryPath(file));
-  const bool rig_edited = recovery.rig != saved.rig;
-  recovery.file = file;
+void StudioDocument::discardUnsavedRecovery(const fs::path& recovery) {
+  std::error_code ignored;
+  const std::string name = recovery.filename().string();
+  const std::string stem = name.substr(0, name.size() - std::string(".recovery.json").size());
+  for (const char* suffix : {".recovery.json", ".recovery-corrections.csv", ".recovery-rig.json"}) {
+    fs::remove(recovery.parent_path() / (stem + suffix), ignored);
+  }
+}
+
+void StudioDocument::restoreUnsaved(const fs::path& recovery_file) {
+  pipeline::Project recovery = pipeline::loadProject(recovery_file);
+  const std::optional<fs::path> rig_file =
+      recovery.rig.empty() ? std::nullopt : std::optional<fs::path>(recovery.rig);
+  recovery.file.clear();  // a new project again: Save asks where
   load(recovery, true);
-  // The files the project itself names, not the recovery's own.
-  project_.sources.corrections = saved.sources.corrections;
-  project_.rig = saved.rig;
-  rig_modified_ = rig_edited;
+  project_.sources.corrections.reset();  // they live in memory until Save
+  project_.rig.clear();
+  rig_modified_ = rig_file.has_value();
+  reapplyCorrections();
+}
+
+void StudioDocument::reapplyCorrections() {
   if (!corrections_.empty() && calibration_ && !tracks_.empty()) {
     std::vector<std::string> markers;
     for (const markers::Correction& c : corrections_.items()) {
@@ -187,6 +242,20 @@ void StudioDocument::restoreRecovery() {
   }
   corrections_edited_ = !corrections_.empty();
   emit correctionsChanged();
+}
+
+void StudioDocument::restoreRecovery() {
+  const fs::path file = project_.file;
+  const pipeline::Project saved = project_;
+  pipeline::Project recovery = pipeline::loadProject(recoveryPath(file));
+  const bool rig_edited = recovery.rig != saved.rig;
+  recovery.file = file;
+  load(recovery, true);
+  // The files the project itself names, not the recovery's own.
+  project_.sources.corrections = saved.sources.corrections;
+  project_.rig = saved.rig;
+  rig_modified_ = rig_edited;
+  reapplyCorrections();
 }
 
 void StudioDocument::pushEdit(const QString& text, std::function<void()> undo,
@@ -216,6 +285,7 @@ std::string StudioDocument::loadBesideFiles() {
   corrections_edited_ = false;
   corrections_problem_.clear();
   candidates_.reset();
+  kept_.reset();
   try {
     if (!fs::exists(project_.calibration)) return {};
     markers::Calibration calibration = markers::readCalibration(project_.calibration);
@@ -321,6 +391,7 @@ void StudioDocument::close() {
   corrections_edited_ = false;
   corrections_problem_.clear();
   candidates_.reset();
+  kept_.reset();
   loadRig();
   invalidateDerived();
   undo_->clear();
@@ -517,6 +588,7 @@ void StudioDocument::applyCalibration(const std::optional<markers::Calibration>&
   }
   calibration_ = calibration;
   candidates_.reset();
+  kept_.reset();
   ++inputs_version_;
   invalidateDerived();
   emit calibrationChanged();
@@ -571,6 +643,38 @@ void StudioDocument::applyTrackingSettings(const pipeline::TrackingSettings& set
 fs::path StudioDocument::correctionsPath() const {
   if (project_.sources.corrections) return *project_.sources.corrections;
   return besideFolder(project_) / "corrections.csv";
+}
+
+namespace {
+
+// The candidates a tracking pass kept, shared with the document (no copy per re-track).
+class KeptCandidates : public markers::CandidateSource {
+ public:
+  explicit KeptCandidates(std::shared_ptr<const std::vector<markers::FrameCandidates>> frames)
+      : frames_(std::move(frames)) {}
+  std::int64_t frameCount() const override { return static_cast<std::int64_t>(frames_->size()); }
+  std::optional<markers::FrameCandidates> at(std::int64_t frame) override {
+    if (frame < 0 || frame >= frameCount()) return std::nullopt;
+    return (*frames_)[static_cast<std::size_t>(frame)];
+  }
+
+ private:
+  std::shared_ptr<const std::vector<markers::FrameCandidates>> frames_;
+};
+
+}  // namespace
+
+void StudioDocument::keepCandidates(std::vector<markers::FrameCandidates> frames) {
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i].frame != static_cast<std::int64_t>(i)) return;  // not one per frame: decode
+  }
+  if (frames.empty() || frames.size() != frame_times_ms_.size()) return;
+  kept_ = std::make_shared<const std::vector<markers::FrameCandidates>>(std::move(frames));
+  candidates_ = std::make_unique<KeptCandidates>(kept_);
+}
+
+const std::vector<markers::FrameCandidates>* StudioDocument::keptCandidates() const {
+  return kept_.get();
 }
 
 std::vector<markers::Candidate> StudioDocument::candidatesAt(std::int64_t frame) {
@@ -780,6 +884,32 @@ void StudioDocument::setTakes(const pipeline::CutList& cuts) {
   cuts.checkWithin(std::max<std::int64_t>(video_info_.duration_ms, durationMs() + 1), source);
   const pipeline::CutList before = project_.inline_cuts;
   const std::optional<fs::path> file_before = project_.cut_list_file;
+  if (file_before && !cuts.takes.empty()) {
+    // The project's cut list file (CSV or EDL) gets the takes, atomically, and stays named;
+    // undo puts its bytes back.
+    const fs::path file = *file_before;
+    std::optional<std::string> text_before;
+    std::error_code ec;
+    if (fs::exists(file, ec)) {
+      std::ifstream in(file, std::ios::binary);
+      text_before = std::string(std::istreambuf_iterator<char>(in), {});
+    }
+    const double fps = video_info_.nominal_fps;
+    pipeline::writeCutList(cuts, file, fps);  // throws for a take the file cannot hold
+    pushEdit(
+        tr("Edit the takes"),
+        [=, this] {
+          if (text_before) {
+            writeFileAtomically(file, [&](std::ostream& out) { out << *text_before; });
+          }
+          applyTakes(before, file_before);
+        },
+        [=, this] {
+          pipeline::writeCutList(cuts, file, fps);
+          applyTakes({}, file_before);
+        });
+    return;
+  }
   pushEdit(
       tr("Edit the takes"), [=, this] { applyTakes(before, file_before); },
       [=, this] { applyTakes(cuts, std::nullopt); });
@@ -802,7 +932,9 @@ void StudioDocument::setOutputFolder(const fs::path& folder) {
 const std::vector<SuspectSpan>& StudioDocument::suspects() {
   if (!suspects_) {
     suspects_ = std::vector<SuspectSpan>{};
-    guarded([&] { suspects_ = findSuspects(tracks_, calibration_ ? &*calibration_ : nullptr); });
+    guarded([&] {
+      suspects_ = findSuspects(tracks_, calibration_ ? &*calibration_ : nullptr, {}, kept_.get());
+    });
   }
   return *suspects_;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <optional>
 
+#include "ilme/markers/tracker.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/model/track_states.hpp"
 
@@ -57,10 +58,65 @@ std::vector<Jump> jumpsOf(const Clip& tracks, std::size_t marker, std::size_t ma
   return jumps;
 }
 
+// Runs of frames where `flagged(f)` holds, each added as one span.
+template <typename Flagged, typename Add>
+void addRuns(std::size_t frames, Flagged flagged, Add add) {
+  std::size_t start = 0;
+  bool open = false;
+  for (std::size_t f = 0; f <= frames; ++f) {
+    const bool on = f < frames && flagged(f);
+    if (on && !open) {
+      start = f;
+      open = true;
+    }
+    if (!on && open) {
+      add(start, f - 1);
+      open = false;
+    }
+  }
+}
+
 }  // namespace
 
+int takenCandidate(const Clip& tracks, std::size_t frame, std::size_t marker,
+                   const std::vector<markers::Candidate>& candidates) {
+  if (frame >= tracks.size() || !observed(tracks, frame, marker)) return -1;
+  const std::vector<double>& v = tracks[frame].values;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (std::hypot(candidates[i].x - v[marker * 3], candidates[i].y - v[marker * 3 + 1]) < 1e-6) {
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+std::vector<CandidateScore> scoreCandidates(const markers::Calibration& calibration,
+                                            std::size_t marker, markers::Point2d previous,
+                                            const std::vector<markers::Candidate>& candidates) {
+  std::vector<CandidateScore> scores(candidates.size());
+  if (marker >= calibration.layout.size()) return scores;
+  const markers::CalibratedMarker& neutral =
+      calibration.marker(markers::Expression::neutral, marker);
+  const markers::Point2d lo = calibration.marker(markers::Expression::min, marker).position();
+  const markers::Point2d hi = calibration.marker(markers::Expression::max, marker).position();
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const markers::Candidate& c = candidates[i];
+    scores[i].distance_px = std::hypot(c.x - previous.x, c.y - previous.y);
+    scores[i].area_ratio = neutral.area_px2 > 0.0 ? c.area_px2 / neutral.area_px2 : 0.0;
+    scores[i].weight = markers::thesisWeight(lo, neutral.position(), hi, neutral.area_px2, previous,
+                                             {c.x, c.y}, c.area_px2);
+  }
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    scores[i].rank = 1 + static_cast<std::size_t>(std::count_if(
+                             scores.begin(), scores.end(),
+                             [&](const auto& other) { return other.weight < scores[i].weight; }));
+  }
+  return scores;
+}
+
 std::vector<SuspectSpan> findSuspects(const Clip& tracks, const markers::Calibration* calibration,
-                                      const SuspectOptions& options) {
+                                      const SuspectOptions& options,
+                                      const std::vector<markers::FrameCandidates>* candidates) {
   std::vector<SuspectSpan> suspects;
   if (tracks.empty()) return suspects;
   const std::size_t markers = trackMarkers(tracks.channels()).size();
@@ -85,6 +141,100 @@ std::vector<SuspectSpan> findSuspects(const Clip& tracks, const markers::Calibra
         ++j;
       }
       add(m, first, last, SuspectReason::jump);
+    }
+  }
+  // The tracker's doubt.
+  if (options.low_confidence > 0.0) {
+    for (std::size_t m = 0; m < markers; ++m) {
+      addRuns(
+          tracks.size(),
+          [&](std::size_t f) {
+            const Frame& frame = tracks[f];
+            return m < frame.confidence.size() && observed(tracks, f, m) &&
+                   frame.confidence[m] < options.low_confidence;
+          },
+          [&](std::size_t first, std::size_t last) {
+            add(m, first, last, SuspectReason::low_confidence);
+          });
+    }
+  }
+  // Swaps: a and b both jump, each landing where the other was; up to the swap back.
+  for (std::size_t a = 0; a < markers; ++a) {
+    for (std::size_t b = a + 1; b < markers; ++b) {
+      auto exchanged = [&](std::size_t f) {
+        if (!observed(tracks, f, a) || !observed(tracks, f - 1, a) || !observed(tracks, f, b) ||
+            !observed(tracks, f - 1, b)) {
+          return false;
+        }
+        const std::vector<double>& p = tracks[f - 1].values;
+        const std::vector<double>& n = tracks[f].values;
+        auto d = [](const std::vector<double>& u, std::size_t i, const std::vector<double>& w,
+                    std::size_t j) {
+          return std::hypot(u[i * 3] - w[j * 3], u[i * 3 + 1] - w[j * 3 + 1]);
+        };
+        const double move_a = d(n, a, p, a);
+        const double move_b = d(n, b, p, b);
+        return move_a > options.jump_px && move_b > options.jump_px &&
+               d(n, a, p, b) < options.swap_share * move_a &&
+               d(n, b, p, a) < options.swap_share * move_b;
+      };
+      for (std::size_t f = 1; f < tracks.size(); ++f) {
+        if (!exchanged(f)) continue;
+        std::size_t last = f;
+        for (std::size_t g = f + 1; g < tracks.size() && g - f <= options.max_jump_run; ++g) {
+          if (exchanged(g)) {
+            last = g - 1;
+            break;
+          }
+        }
+        add(a, f, last, SuspectReason::swap);
+        add(b, f, last, SuspectReason::swap);
+        f = last + 1;
+      }
+    }
+  }
+  // Close seconds: another blob, which no marker took, as near and as big as the taken one.
+  if (candidates != nullptr && candidates->size() == tracks.size() &&
+      options.close_second_px > 0.0) {
+    const double scale = calibration != nullptr && calibration->video_height > 0
+                             ? calibration->video_height / 720.0
+                             : 1.0;
+    const double slack = options.close_second_px * scale;
+    std::vector<std::vector<int>> taken(tracks.size());
+    for (std::size_t f = 0; f < tracks.size(); ++f) {
+      for (std::size_t m = 0; m < markers; ++m) {
+        taken[f].push_back(takenCandidate(tracks, f, m, (*candidates)[f].candidates));
+      }
+    }
+    for (std::size_t m = 0; m < markers; ++m) {
+      addRuns(
+          tracks.size(),
+          [&](std::size_t f) {
+            if (f == 0 || taken[f][m] < 0 || !observed(tracks, f - 1, m)) return false;
+            const std::vector<markers::Candidate>& blobs = (*candidates)[f].candidates;
+            const markers::Candidate& own = blobs[static_cast<std::size_t>(taken[f][m])];
+            const std::vector<double>& p = tracks[f - 1].values;
+            const double own_d = std::hypot(own.x - p[m * 3], own.y - p[m * 3 + 1]);
+            for (std::size_t i = 0; i < blobs.size(); ++i) {
+              if (std::find(taken[f].begin(), taken[f].end(), static_cast<int>(i)) !=
+                  taken[f].end()) {
+                continue;
+              }
+              const markers::Candidate& c = blobs[i];
+              const double ratio = c.area_px2 / std::max(own.area_px2, 1e-9);
+              if (ratio > options.close_second_area || ratio < 1.0 / options.close_second_area) {
+                continue;
+              }
+              if (std::hypot(c.x - p[m * 3], c.y - p[m * 3 + 1]) <= own_d + slack &&
+                  std::hypot(c.x - own.x, c.y - own.y) <= 4.0 * slack) {
+                return true;
+              }
+            }
+            return false;
+          },
+          [&](std::size_t first, std::size_t last) {
+            add(m, first, last, SuspectReason::close_second);
+          });
     }
   }
   if (calibration != nullptr && calibration->layout.size() == markers && markers >= 3) {
@@ -152,6 +302,12 @@ QString describeSuspect(SuspectReason reason) {
       return QCoreApplication::translate("Suspects", "a jump the others do not share");
     case SuspectReason::neighbours:
       return QCoreApplication::translate("Suspects", "too far from or near its neighbours");
+    case SuspectReason::low_confidence:
+      return QCoreApplication::translate("Suspects", "low tracking confidence");
+    case SuspectReason::close_second:
+      return QCoreApplication::translate("Suspects", "another blob as likely");
+    case SuspectReason::swap:
+      return QCoreApplication::translate("Suspects", "swapped with another marker");
   }
   return {};
 }

@@ -89,9 +89,13 @@ void TimelineWidget::setDocument(StudioDocument* document) {
 void TimelineWidget::updateSpans() {
   spans_.clear();
   suspect_spans_.clear();
+  low_confidence_spans_.clear();
   for (const SuspectSpan& s : document_->suspects()) {
-    if (s.reason == SuspectReason::jump || s.reason == SuspectReason::neighbours) {
+    if (s.reason != SuspectReason::lost && s.reason != SuspectReason::filled) {
       suspect_spans_.push_back({s.start_ms, s.end_ms, false});
+    }
+    if (s.reason == SuspectReason::low_confidence) {
+      low_confidence_spans_.push_back({s.start_ms, s.end_ms, false});
     }
   }
   for (const StateSpan& span : anyMarkerStateSpans(document_->tracks())) {
@@ -263,6 +267,12 @@ void TimelineWidget::paintEvent(QPaintEvent*) {
     if (x1 < b.left() || x0 > b.right()) continue;
     painter.fillRect(QRectF(x0, b.bottom() - 4.0, x1 - x0, 4.0).intersected(b),
                      QColor(170, 90, 240, 220));
+  }
+  for (const TimelineSpan& s : low_confidence_spans_) {
+    const double x0 = xAtTime(s.start_ms);
+    const double x1 = std::max(x0 + 3.0, xAtTime(s.end_ms));
+    if (x1 < b.left() || x0 > b.right()) continue;
+    painter.fillRect(QRectF(x0, b.top(), x1 - x0, 3.0).intersected(b), QColor(235, 210, 60, 220));
   }
   if (!envelope_.empty()) {
     const double mid = b.center().y();

@@ -1,5 +1,6 @@
 #include "ilme/studio/track_pane.hpp"
 
+#include <QCheckBox>
 #include <QHeaderView>
 #include <QInputDialog>
 #include <QLabel>
@@ -8,8 +9,10 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSignalBlocker>
+#include <QSpinBox>
 #include <QTableView>
 #include <QToolButton>
+#include <QToolTip>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -20,6 +23,7 @@
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/frame_view.hpp"
 #include "ilme/studio/studio_document.hpp"
+#include "ilme/studio/suspects.hpp"
 #include "ilme/studio/table_models.hpp"
 #include "pane_visibility.hpp"
 #include "ui_track_pane.h"
@@ -38,6 +42,9 @@ QColor stateColour(ValueState state) {
       return {230, 60, 60};
   }
 }
+
+// A found marker under this confidence shows it in its label.
+constexpr float kDoubtfulConfidence = 0.5f;
 
 }  // namespace
 
@@ -87,8 +94,23 @@ void TrackPane::setDocument(StudioDocument* document) {
   connect(ui_->nextSuspect, &QPushButton::clicked, this, &TrackPane::goToNextSuspect);
   connect(ui_->previousSuspect, &QPushButton::clicked, this, &TrackPane::goToPreviousSuspect);
   connect(suspect_list_, &QListWidget::itemClicked, this, [this](QListWidgetItem* item) {
+    setFocusMarker(static_cast<std::size_t>(item->data(Qt::UserRole + 1).toULongLong()));
     document_->setTimeMs(item->data(Qt::UserRole).toLongLong());
   });
+  connect(ui_->trailCheck, &QCheckBox::toggled, this, &TrackPane::showFrame);
+  connect(ui_->trailFrames, &QSpinBox::valueChanged, this, &TrackPane::showFrame);
+  connect(ui_->blobsCheck, &QCheckBox::toggled, this, &TrackPane::showFrame);
+  connect(ui_->magnifierCheck, &QCheckBox::toggled, view_, &FrameView::setMagnifier);
+  connect(view_, &FrameView::hovered, this,
+          [this](std::optional<std::size_t> mark, double x, double y, QPoint global) {
+            if (mark && mark != focus_) setFocusMarker(mark);
+            const QString text = hoverText(mark, x, y);
+            if (text.isEmpty()) {
+              QToolTip::hideText();
+            } else {
+              QToolTip::showText(global, text, view_);
+            }
+          });
   connect(job_, &BackgroundJob::progress, this,
           [this](qint64 done, qint64 total, const QString& label) {
             if (total > 0) progress_->setValue(static_cast<int>(done * 1000 / total));
@@ -158,20 +180,26 @@ bool TrackPane::track() {
   const markers::Calibration calibration = *document_->calibration();
   const std::filesystem::path video = document_->project().sources.video;
   const std::string source = document_->calibrationPath().string();
-  const markers::TrackVideoOptions options = document_->trackVideoOptions();
-  auto result = std::make_shared<markers::TrackVideoResult>();
+  markers::TrackVideoOptions options = document_->trackVideoOptions();
+  options.keep_candidates = true;  // a drag then re-tracks from memory (about 1 ms)
+  const markers::Corrections corrections = document_->corrections();
+  auto result = std::make_shared<markers::CorrectedTrackResult>();
   summary_->setStyleSheet({});
   summary_->setText(tr("Tracking…"));
   progress_->setValue(0);
   job_->start(
       "track",
       [=](const Progress& progress) {
-        *result = markers::trackVideo(video, calibration, options, progress, source);
+        // The corrections made so far stay honoured, as `ilme track --corrections` does.
+        *result = markers::trackVideoCorrected(video, calibration, options, corrections, progress,
+                                               source);
       },
       [this, result] {
-        document_->setTracks(result->tracks, result->summary);
+        markers::TrackVideoResult& tracked = result->tracked;
+        document_->keepCandidates(std::move(tracked.candidates));
+        document_->setTracks(tracked.tracks, tracked.summary);
         progress_->setValue(1000);
-        emit message(tr("Tracked: %1").arg(QString::fromStdString(result->summary.brief())));
+        emit message(tr("Tracked: %1").arg(QString::fromStdString(tracked.summary.brief())));
       });
   updateButtons();
   return true;
@@ -329,6 +357,7 @@ void TrackPane::showSuspects() {
                                          .arg(static_cast<double>(s.start_ms) / 1000.0, 0, 'f', 2)
                                          .arg(marker, when, describeSuspect(s.reason)));
     item->setData(Qt::UserRole, QVariant::fromValue<qlonglong>(s.start_ms));
+    item->setData(Qt::UserRole + 1, QVariant::fromValue<qulonglong>(s.marker));
     suspect_list_->addItem(item);
   }
   ui_->nextSuspect->setEnabled(!suspects.empty());
@@ -363,6 +392,19 @@ void TrackPane::showSummary() {
   const std::vector<MarkerStateCounts> per_marker = countStatesPerMarker(tracks);
   for (const MarkerStateCounts& c : per_marker) counts_ += c;
   counts_model_->setCounts(markers, per_marker);
+  std::vector<double> mean(markers.size(), -1.0);
+  for (std::size_t m = 0; m < markers.size(); ++m) {
+    double sum = 0.0;
+    std::int64_t n = 0;
+    for (const Frame& frame : tracks.frames()) {
+      if (m < frame.confidence.size() && markerState(frame, m) == ValueState::observed) {
+        sum += frame.confidence[m];
+        ++n;
+      }
+    }
+    if (n > 0) mean[m] = sum / static_cast<double>(n);
+  }
+  counts_model_->setMeanConfidence(std::move(mean));
   QString text = tr("%1 frames; over all markers: %2 found, %3 lost, %4 filled in")
                      .arg(tracks.size())
                      .arg(counts_.found)
@@ -403,12 +445,40 @@ void TrackPane::showFrame() {
   }
   view_->setImage(document_->currentImage());
   std::vector<FrameMark> marks;
+  std::vector<FrameMark> blobs;
+  std::vector<FrameTrail> trails;
+  std::vector<double> now;
   const Clip& tracks = document_->tracks();
   if (!tracks.empty()) {
     if (auto index = tracks.indexAtOrBefore(document_->timeMs())) {
       const Frame& frame = tracks[*index];
       const std::vector<std::string> markers = trackMarkers(tracks.channels());
+      const auto* kept = document_->keptCandidates();
+      if (ui_->blobsCheck->isChecked() && kept != nullptr && *index < kept->size()) {
+        for (const markers::Candidate& c : (*kept)[*index].candidates) {
+          FrameMark blob;
+          blob.x = c.x;
+          blob.y = c.y;
+          blob.radius_px = std::max(1.5, std::sqrt(c.area_px2 / M_PI));
+          blob.colour = QColor(200, 200, 200, 200);
+          blobs.push_back(blob);
+        }
+      }
+      if (ui_->trailCheck->isChecked() && focus_ && *focus_ < markers.size()) {
+        const auto n = static_cast<std::size_t>(ui_->trailFrames->value());
+        const std::size_t first = *index >= n ? *index - n : 0;
+        const std::size_t last = std::min(tracks.size() - 1, *index + n);
+        FrameTrail trail;
+        for (std::size_t f = first; f <= last; ++f) {
+          trail.points.emplace_back(tracks[f].values[*focus_ * 3],
+                                    tracks[f].values[*focus_ * 3 + 1]);
+          trail.colours.push_back(stateColour(markerState(tracks[f], *focus_)));
+        }
+        trail.current = *index - first;
+        trails.push_back(std::move(trail));
+      }
       for (std::size_t m = 0; m < markers.size(); ++m) {
+        now.push_back(m < frame.confidence.size() ? frame.confidence[m] : -1.0);
         FrameMark mark;
         mark.x = frame.values[m * 3];
         mark.y = frame.values[m * 3 + 1];
@@ -418,11 +488,89 @@ void TrackPane::showFrame() {
           mark.colour = QColor(90, 190, 255);  // corrected by hand
         }
         mark.label = QString::fromStdString(markers[m]);
+        if (m < frame.confidence.size() && markerState(frame, m) == ValueState::observed &&
+            frame.confidence[m] < kDoubtfulConfidence) {
+          mark.label += QString(" %1").arg(frame.confidence[m], 0, 'f', 2);
+        }
         marks.push_back(mark);
       }
     }
   }
+  counts_model_->setConfidenceNow(std::move(now));
+  view_->setBlobs(std::move(blobs));
+  view_->setTrails(std::move(trails));
   view_->setMarks(std::move(marks));
+}
+
+void TrackPane::setFocusMarker(std::optional<std::size_t> marker) {
+  focus_ = marker;
+  showFrame();
+}
+
+QString TrackPane::hoverText(std::optional<std::size_t> mark, double x_px, double y_px) const {
+  const Clip& tracks = document_->tracks();
+  if (tracks.empty()) return {};
+  const std::optional<std::size_t> index = tracks.indexAtOrBefore(document_->timeMs());
+  if (!index) return {};
+  const std::vector<std::string> markers = trackMarkers(tracks.channels());
+  const Frame& frame = tracks[*index];
+  QStringList lines;
+  if (mark && *mark < markers.size()) {
+    const ValueState state = markerState(frame, *mark);
+    QString line = tr("%1: %2").arg(QString::fromStdString(markers[*mark]),
+                                    state == ValueState::observed       ? tr("found")
+                                    : state == ValueState::interpolated ? tr("filled in")
+                                                                        : tr("lost"));
+    if (*mark < frame.confidence.size() && state == ValueState::observed) {
+      line += tr(", confidence %1").arg(frame.confidence[*mark], 0, 'f', 2);
+    }
+    lines << line;
+  }
+  const auto* kept = document_->keptCandidates();
+  if (kept != nullptr && *index < kept->size()) {
+    const std::vector<markers::Candidate>& blobs = (*kept)[*index].candidates;
+    std::optional<std::size_t> nearest;
+    double best = 6.0;
+    for (std::size_t i = 0; i < blobs.size(); ++i) {
+      const double d = std::hypot(blobs[i].x - x_px, blobs[i].y - y_px);
+      if (d <= best) {
+        best = d;
+        nearest = i;
+      }
+    }
+    if (nearest) {
+      const markers::Candidate& c = blobs[*nearest];
+      QString taken_by = tr("taken by no marker");
+      for (std::size_t m = 0; m < markers.size(); ++m) {
+        if (takenCandidate(tracks, *index, m, blobs) == static_cast<int>(*nearest)) {
+          taken_by = tr("taken by %1").arg(QString::fromStdString(markers[m]));
+        }
+      }
+      lines << tr("blob at %1, %2: area %3 px², brightness %4 (peak %5), %6")
+                   .arg(c.x, 0, 'f', 1)
+                   .arg(c.y, 0, 'f', 1)
+                   .arg(c.area_px2, 0, 'f', 1)
+                   .arg(c.mean_luma, 0, 'f', 0)
+                   .arg(c.peak_luma, 0, 'f', 0)
+                   .arg(taken_by);
+      if (focus_ && *focus_ < markers.size() && document_->calibration() && *index > 0) {
+        const Frame& previous = tracks[*index - 1];
+        const std::vector<CandidateScore> scores = scoreCandidates(
+            *document_->calibration(), *focus_,
+            {previous.values[*focus_ * 3], previous.values[*focus_ * 3 + 1]}, blobs);
+        const CandidateScore& score = scores[*nearest];
+        lines << tr("for %1: %2 px from its last place, area %3 x its neutral, weight (3.2) "
+                    "%4, rank %5 of %6")
+                     .arg(QString::fromStdString(markers[*focus_]))
+                     .arg(score.distance_px, 0, 'f', 1)
+                     .arg(score.area_ratio, 0, 'f', 2)
+                     .arg(score.weight, 0, 'g', 3)
+                     .arg(score.rank)
+                     .arg(blobs.size());
+      }
+    }
+  }
+  return lines.join("\n");
 }
 
 void TrackPane::showEvent(QShowEvent* event) {

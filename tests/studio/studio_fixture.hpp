@@ -116,6 +116,7 @@ struct TrackedStudio {
     REQUIRE(window.document()->calibration().has_value());
     REQUIRE(window.trackPane()->track());
     window.trackPane()->job()->wait();
+    INFO(window.trackPane()->summaryText().toStdString());
     REQUIRE(window.document()->hasTracks());
   }
 };

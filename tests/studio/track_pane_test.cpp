@@ -209,7 +209,16 @@ TEST_CASE("a tracker setting edited in the Track pane is saved and used by Track
   const int luma = settings->rowOf("min_luma_ratio"), peak = settings->rowOf("min_peak_ratio");
   REQUIRE(luma >= 0);
   REQUIRE(peak >= 0);
-  CHECK(settings->index(luma, 0).data().toString() == "min_luma_ratio");
+  // The studio's words with the unit, the field name in the tooltip and as UserRole.
+  CHECK(settings->index(luma, 0).data().toString() == "Least brightness (share of the marker's)");
+  CHECK(settings->index(luma, 0).data(Qt::UserRole).toString() == "min_luma_ratio");
+  CHECK(settings->index(luma, 0).data(Qt::ToolTipRole).toString().contains("min_luma_ratio"));
+  const int move = settings->rowOf("max_move_px_at_720p");
+  CHECK(settings->index(move, 0).data().toString() == "Largest move per frame (px at 720p)");
+  for (int row = 0; row < settings->rowCount(); ++row) {
+    const QString shown = settings->index(row, 0).data().toString();
+    CHECK_FALSE(shown.contains('_'));  // every setting in words, none as its field name
+  }
   CHECK(value("min_luma_ratio").data().toString() == "0.75");  // the default shown
 
   REQUIRE(window.trackPane()->track());

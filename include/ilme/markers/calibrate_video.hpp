@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ilme/markers/calibration.hpp"
 #include "ilme/markers/detect_video.hpp"
@@ -61,6 +62,9 @@ struct TrackVideoOptions {
   // Default on; off = every frame in full, on `threads` workers (detectVideo).
   bool windowed = true;
   int full_frame_every = 30;
+  // Hand every frame's candidates, exactly as the tracker saw them, out in the result (about
+  // 1 KB per frame), so a later re-track (corrections.hpp) needs no decoding; default off.
+  bool keep_candidates = false;
 };
 
 struct TrackVideoResult {
@@ -68,6 +72,9 @@ struct TrackVideoResult {
   TrackSummary summary;  // interpolated counts filled in from gap filling
   GapFillSummary gaps;
   std::int64_t frames_detected = 0;  // 0 when the detections came from a file
+  // With options.keep_candidates: frame i's candidates at [i], as the tracker saw them (windowed
+  // detection: those of the windows). Empty otherwise.
+  std::vector<FrameCandidates> candidates;
 };
 
 // Checks the video's displayed size against the calibration, then tracks every frame (detecting

@@ -41,6 +41,21 @@ CutList readCutList(const std::filesystem::path& path, double video_fps);
 CutList parseCutListCsv(const std::string& text, const std::string& source);
 CutList parseEdl(const std::string& text, double video_fps, const std::string& source);
 
+// Writers (the studio's takes edited on the timeline go back into the project's cut list file).
+// CSV: `name,start,end` in seconds (to the millisecond, trailing zeros left out); a name with a comma, a quote or a line break
+// cannot be written (InputError naming the take: rename it). EDL: CMX 3600, one video event per
+// take (source in/out = the take, record times one after another), `* FROM CLIP NAME: NAME`
+// under each; non-drop timecodes at round(fps) frames per second, frame numbers at `fps`
+// (times round to the nearest frame, as the reader reads them back). Both validate the list.
+std::string cutListToCsv(const CutList& cuts, const std::string& source);
+std::string cutListToEdl(const CutList& cuts, double video_fps, const std::string& title,
+                         const std::string& source);
+// Writes `cuts` to `path` atomically, as an EDL when the file there now reads as one (or, new,
+// when its extension is .edl), else as CSV.
+void writeCutList(const CutList& cuts, const std::filesystem::path& path, double video_fps);
+// milliseconds -> HH:MM:SS:FF at `fps` (non-drop, round(fps) frames a second), the nearest frame.
+std::string msToTimecode(std::int64_t ms, double fps);
+
 // HH:MM:SS:FF (or HH:MM:SS;FF for drop-frame) at `fps` -> milliseconds, rounded to the nearest.
 // Throws InputError (with `where` as the prefix) for a malformed timecode.
 std::int64_t timecodeToMs(const std::string& timecode, double fps, const std::string& where);

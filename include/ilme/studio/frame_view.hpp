@@ -26,6 +26,14 @@ struct FrameMark {
   bool dashed = false;  // an expected place rather than a detected one
 };
 
+// A marker's path over nearby frames (the Track pane's trail): frame pixels, oldest first;
+// `current` is the index of the frame shown. Past points are drawn solid, future ones dashed.
+struct FrameTrail {
+  std::vector<QPointF> points;
+  std::vector<QColor> colours;  // one per point (the marker's state there)
+  std::size_t current = 0;
+};
+
 class FrameView : public QWidget {
   Q_OBJECT
  public:
@@ -37,6 +45,19 @@ class FrameView : public QWidget {
   const std::vector<FrameMark>& marks() const { return marks_; }
   // Text shown when there is no image.
   void setPlaceholder(const QString& text);
+  // Detected blobs drawn under the marks (small, thin; never dragged), and trails under those.
+  void setBlobs(std::vector<FrameMark> blobs);
+  const std::vector<FrameMark>& blobs() const { return blobs_; }
+  void setTrails(std::vector<FrameTrail> trails);
+  const std::vector<FrameTrail>& trails() const { return trails_; }
+  // A magnifier (magnification x the view's scale, a circle of 2 x kMagnifierRadius screen px)
+  // beside the mouse, centred on the mark under it, else on the pixel under it.
+  void setMagnifier(bool on);
+  bool magnifier() const { return magnifier_; }
+  // The frame pixel the magnifier shows, nullopt when it is not drawn.
+  std::optional<QPointF> magnifiedPixel() const;
+  static constexpr double kMagnifierRadius = 80.0;
+  static constexpr double kMagnification = 4.0;
 
   void setZoomable(bool zoomable) { zoomable_ = zoomable; }
   // When on, a left drag moves a mark (markDragged on release) and a right click without a drag
@@ -64,6 +85,8 @@ class FrameView : public QWidget {
   void markDragged(std::size_t mark, double x_px, double y_px, Qt::KeyboardModifiers modifiers);
   // A right click at this frame pixel, on `mark` (nullopt: on none); `global` for a QMenu.
   void contextMenuAt(std::optional<std::size_t> mark, double x_px, double y_px, QPoint global);
+  // The mouse rests over this frame pixel (no button held), on `mark` (nullopt: on none).
+  void hovered(std::optional<std::size_t> mark, double x_px, double y_px, QPoint global);
 
  protected:
   void paintEvent(QPaintEvent* event) override;
@@ -73,12 +96,18 @@ class FrameView : public QWidget {
   void mouseReleaseEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
   void keyPressEvent(QKeyEvent* event) override;
+  void leaveEvent(QEvent* event) override;
 
  private:
   QRectF imageRect() const;  // where the image is drawn, widget coordinates
+  void paintMagnifier(QPainter& painter, const QRectF& target);
 
   QImage image_;
   std::vector<FrameMark> marks_;
+  std::vector<FrameMark> blobs_;
+  std::vector<FrameTrail> trails_;
+  bool magnifier_ = false;
+  std::optional<QPointF> hover_;  // widget position of the resting mouse
   QString placeholder_;
   bool zoomable_ = false;
   double zoom_ = 1.0;

@@ -98,6 +98,10 @@ class MainWindow : public QMainWindow {
   // Asked after opening a project whose recovery file is newer than it: Yes restores the unsaved
   // edits, No removes the recovery files. Tests replace it; the default is a question box.
   void setRecoveryPrompt(std::function<QMessageBox::StandardButton(const QString&)> prompt);
+  // At a start without a project: when a project that was never saved left a recovery (a crash,
+  // a kill; StudioDocument::newestUnsavedRecovery), asks the recovery prompt; Yes opens it as a
+  // new, modified project, No removes it. True when it was restored.
+  bool offerUnsavedRecovery();
   // Asks (if modified) and saves when told to; false when the user cancelled.
   bool maybeSave();
   // The last error shown to the user (tests read it; the user sees a message box).

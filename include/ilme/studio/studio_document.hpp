@@ -94,7 +94,16 @@ class StudioDocument : public QObject {
   // restoreRecovery() loads it over the opened project (modified, with the corrections re-applied
   // to the tracks). The expression times, hand markers and threshold are kept with the
   // calibration, not the project, and are not recovered.
+  // A project never saved (newFromVideo) is recovered too, once it has an edit: its recovery
+  // files are .unsaved-VIDEOSTEM.recovery.json (and -corrections.csv, -rig.json) in
+  // unsavedRecoveryFolder() (ILME_RECOVERY_DIR, else the user's data folder, "recovery"); the
+  // next start without a project finds the newest (newestUnsavedRecovery) and restoreUnsaved()
+  // loads it as a new, modified project again. Saving or closing removes the files.
   static std::filesystem::path recoveryPath(const std::filesystem::path& project_file);
+  static std::filesystem::path unsavedRecoveryFolder();
+  static std::optional<std::filesystem::path> newestUnsavedRecovery();
+  static void discardUnsavedRecovery(const std::filesystem::path& recovery_file);
+  void restoreUnsaved(const std::filesystem::path& recovery_file);  // throws InputError
   static bool hasNewerRecovery(const std::filesystem::path& project_file);
   void writeRecovery();    // now; nothing without a file or without unsaved edits
   void restoreRecovery();  // precondition: hasFile(); throws InputError for a damaged one
@@ -160,9 +169,15 @@ class StudioDocument : public QObject {
   // Why the project's corrections file could not be read (file and line), empty when it could;
   // such a file is left as it is (Save does not overwrite it until a correction is made).
   const QString& correctionsProblem() const { return corrections_problem_; }
-  // The detected blobs of a video frame (display order), for snapping a dragged marker; empty
-  // when the frame cannot be decoded.
+  // The detected blobs of a video frame (display order), for snapping a dragged marker and the
+  // Track pane's hover; empty when the frame cannot be decoded.
   std::vector<markers::Candidate> candidatesAt(std::int64_t frame);
+  // Keeps the clip's candidates as the tracking pass saw them (TrackVideoOptions::keep_candidates;
+  // frame i at [i]), so every later re-track (a drag) and candidatesAt read memory instead of
+  // decoding the video. Forgotten with the calibration and the project.
+  void keepCandidates(std::vector<markers::FrameCandidates> frames);
+  // The kept candidates, or nullptr when the clip was not tracked in this session.
+  const std::vector<markers::FrameCandidates>* keptCandidates() const;
 
   // The review list (suspects.hpp) of the current tracks, sorted by time; recomputed when they
   // change.
@@ -199,10 +214,11 @@ class StudioDocument : public QObject {
   const QString& problemText() const { return problem_; }
 
   // --- takes and output (what Process all takes makes) ---
-  // Replaces the project's takes with `cuts` (kept in the project file; a cut list file the
-  // project named is then no longer read). Throws InputError naming the take when two overlap,
-  // a name repeats or is empty, or a take is empty or ends after the video. No takes at all is
-  // the project without a cut list.
+  // Replaces the project's takes with `cuts`: kept in the project file, or, when the project
+  // names a cut list file (CSV or EDL), written into that file at once (atomically, in its own
+  // format; undo puts its bytes back). Throws InputError naming the take when two overlap, a name
+  // repeats or is empty, a take is empty or ends after the video, or the file's format cannot
+  // hold a name. No takes at all is the project without a cut list (the file is left alone).
   void setTakes(const pipeline::CutList& cuts);
   // The folder Process all takes writes to, remembered in the project (`output`).
   void setOutputFolder(const std::filesystem::path& folder);
@@ -232,6 +248,8 @@ class StudioDocument : public QObject {
   void setModified(bool modified);
   void updateModified();
   void autosave();
+  std::filesystem::path recoveryFile(const std::string& suffix) const;
+  void reapplyCorrections();  // the corrections onto the tracks (after a restore)
   // Pushes one undoable edit: `redo` runs now and on redo, `undo` on undo. Consecutive edits with
   // the same merge_id (>= 0) within a second become one step (a dragged slider).
   void pushEdit(const QString& text, std::function<void()> undo, std::function<void()> redo,
@@ -263,7 +281,8 @@ class StudioDocument : public QObject {
   markers::Corrections corrections_;
   bool corrections_edited_ = false;  // since open: Save writes them
   QString corrections_problem_;
-  std::unique_ptr<markers::CandidateSource> candidates_;  // decoded on demand, for re-tracking
+  std::unique_ptr<markers::CandidateSource> candidates_;               // kept, or decoded on demand
+  std::shared_ptr<const std::vector<markers::FrameCandidates>> kept_;  // from the tracking pass
   bool rig_modified_ = false;
 
   std::unique_ptr<media::VideoSource> video_;

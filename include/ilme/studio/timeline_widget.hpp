@@ -39,9 +39,11 @@ class TimelineWidget : public QWidget {
   void setDocument(StudioDocument* document);
 
   const std::vector<TimelineSpan>& spans() const { return spans_; }
-  // The review list's suspects (StudioDocument::suspects()), drawn as violet marks along the
-  // bottom of the bar (`lost` unused).
+  // The review list's suspects other than lost and filled (StudioDocument::suspects()), drawn as
+  // violet marks along the bottom of the bar (`lost` unused); the low-confidence ones also in
+  // lowConfidenceSpans(), drawn as yellow marks along the bar's top.
   const std::vector<TimelineSpan>& suspectSpans() const { return suspect_spans_; }
+  const std::vector<TimelineSpan>& lowConfidenceSpans() const { return low_confidence_spans_; }
   // The project's takes (pipeline::resolveCuts), drawn as named bands; empty when the project has
   // no cut list (processing then makes one take) or it cannot be read (the status bar says why
   // when the project is processed).
@@ -111,6 +113,7 @@ class TimelineWidget : public QWidget {
   BackgroundJob* audio_job_ = nullptr;
   std::vector<TimelineSpan> spans_;
   std::vector<TimelineSpan> suspect_spans_;
+  std::vector<TimelineSpan> low_confidence_spans_;
   std::vector<pipeline::Take> takes_;
   std::vector<float> envelope_;
   bool audio_again_ = false;

@@ -7,11 +7,17 @@
 // the nearest detected blob within kSnapPx unless Shift is held); right-click a marker for hidden
 // on this frame, hidden over the next frames, or delete its correction here. Each fix is one
 // undoable step of the document and re-tracks its span at once. Corrected markers are drawn blue.
+//
+// Reviewing: the trail of the marker under the mouse (or of the suspect picked in the list) over
+// the last and next frames; the blobs the tracker chose from (kept by Track), each with how well
+// it fits the marker when the mouse rests on it; a magnifier; the tracker's confidence per marker
+// (the table's columns, and a label under 0.5 carries its value).
 #pragma once
 
 #include <QWidget>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "ilme/model/track_states.hpp"
@@ -64,6 +70,14 @@ class TrackPane : public QWidget {
   bool correctAtCursor(const std::string& marker, double x_px, double y_px, bool snap);
   bool hideFromCursor(const std::string& marker, int frames);  // 1 = this frame only
   bool deleteCorrectionAtCursor(const std::string& marker);
+  // The marker whose trail is drawn (layout index), nullopt for none.
+  std::optional<std::size_t> focusMarker() const { return focus_; }
+  void setFocusMarker(std::optional<std::size_t> marker);
+  // What the tooltip says with the mouse at this frame pixel on the cursor's frame, over `mark`
+  // (a tracked marker) or a blob within 6 px: the marker's state and confidence, the blob's area
+  // and brightness, and how it fits the focus marker (distance from its last place, area over its
+  // neutral area, weight (3.2) and rank). Empty over nothing.
+  QString hoverText(std::optional<std::size_t> mark, double x_px, double y_px) const;
   BackgroundJob* job() const { return job_; }
   FrameView* frameView() const { return view_; }
   QString summaryText() const;
@@ -103,6 +117,7 @@ class TrackPane : public QWidget {
   TrackerSettingsModel* settings_model_ = nullptr;
   BackgroundJob* job_ = nullptr;
   bool stale_ = false;  // the cursor moved while the pane's tab was hidden
+  std::optional<std::size_t> focus_;
   MarkerStateCounts counts_;
 };
 
