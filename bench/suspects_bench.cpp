@@ -122,6 +122,31 @@ int main(int argc, char** argv) {
       f = last;
     }
   }
+  // Each wrong run: its marker, frames, error, the tracker's confidence, and the blob nearest
+  // the truth on its first frame (whether the right blob was there to take).
+  std::printf(
+      "| marker | frames | error px (first frame) | confidence | nearest blob to the truth "
+      "px | its area / taken's |\n|---|---|---:|---:|---:|---:|\n");
+  for (const Run& r : runs) {
+    const Frame& t = tracks[r.first];
+    const Frame& g = truth[r.first];
+    const std::size_t c = r.marker * 3;
+    const bool hidden = g.states[c] != ValueState::observed;
+    const double error =
+        hidden ? -1.0 : std::hypot(t.values[c] - g.values[c], t.values[c + 1] - g.values[c + 1]);
+    double nearest = 1e9, ratio = 0.0, taken_area = t.values[c + 2];
+    for (const Candidate& k : tracked.candidates[r.first].candidates) {
+      const double d = std::hypot(k.x - g.values[c], k.y - g.values[c + 1]);
+      if (d < nearest) {
+        nearest = d;
+        ratio = taken_area > 0 ? k.area_px2 / taken_area : 0.0;
+      }
+    }
+    std::printf("| %s | %zu-%zu | %s | %.2f | %s | %.2f |\n", ids[r.marker].c_str(), r.first,
+                r.last, hidden ? "hidden" : std::to_string(error).c_str(),
+                r.marker < t.confidence.size() ? t.confidence[r.marker] : -1.0f,
+                hidden ? "-" : std::to_string(nearest).c_str(), ratio);
+  }
   const std::vector<studio::SuspectSpan> suspects =
       studio::findSuspects(tracks, &calibration, {}, &tracked.candidates);
   auto overlaps = [](const studio::SuspectSpan& s, const Run& r) {

@@ -33,8 +33,50 @@ struct Jump {
   double dy;
 };
 
+// Each marker's two nearest markers: at neutral with a calibration, else on the first frame.
+std::vector<std::vector<std::size_t>> nearestNeighbours(const Clip& tracks,
+                                                        const markers::Calibration* calibration,
+                                                        std::size_t markers) {
+  std::vector<markers::Point2d> at(markers);
+  if (calibration != nullptr && calibration->layout.size() == markers) {
+    at = calibration->positions(markers::Expression::neutral);
+  } else {
+    for (std::size_t m = 0; m < markers; ++m) {
+      at[m] = {tracks[0].values[m * 3], tracks[0].values[m * 3 + 1]};
+    }
+  }
+  std::vector<std::vector<std::size_t>> near(markers);
+  for (std::size_t m = 0; m < markers; ++m) {
+    for (std::size_t n = 0; n < markers; ++n) {
+      if (n != m) near[m].push_back(n);
+    }
+    std::sort(near[m].begin(), near[m].end(), [&](std::size_t a, std::size_t b) {
+      return std::hypot(at[a].x - at[m].x, at[a].y - at[m].y) <
+             std::hypot(at[b].x - at[m].x, at[b].y - at[m].y);
+    });
+    if (near[m].size() > 2) near[m].resize(2);
+  }
+  return near;
+}
+
+// A jump must also be a move its nearest neighbours do not share (markers on the jaw move
+// together while the upper face stays still): the smallest difference between its move and a
+// neighbour's, px; none observed: no limit.
+double relativeMove(const Clip& tracks, std::size_t f, const std::vector<std::size_t>& near,
+                    double dx, double dy) {
+  double smallest = 1e300;
+  for (std::size_t n : near) {
+    if (!observed(tracks, f, n) || !observed(tracks, f - 1, n)) continue;
+    double nx = 0.0;
+    double ny = 0.0;
+    moveOf(tracks, f, n, nx, ny);
+    smallest = std::min(smallest, std::hypot(dx - nx, dy - ny));
+  }
+  return smallest;
+}
+
 std::vector<Jump> jumpsOf(const Clip& tracks, std::size_t marker, std::size_t markers,
-                          double jump_px) {
+                          const std::vector<std::size_t>& near, double jump_px) {
   std::vector<Jump> jumps;
   std::vector<double> others;
   for (std::size_t f = 1; f < tracks.size(); ++f) {
@@ -42,7 +84,7 @@ std::vector<Jump> jumpsOf(const Clip& tracks, std::size_t marker, std::size_t ma
     double dx = 0.0;
     double dy = 0.0;
     const double move = moveOf(tracks, f, marker, dx, dy);
-    if (move <= jump_px) continue;
+    if (move <= jump_px || relativeMove(tracks, f, near, dx, dy) <= jump_px) continue;
     others.clear();
     for (std::size_t n = 0; n < markers; ++n) {
       if (n == marker || !observed(tracks, f, n) || !observed(tracks, f - 1, n)) continue;
@@ -123,6 +165,8 @@ std::vector<SuspectSpan> findSuspects(const Clip& tracks, const markers::Calibra
   auto add = [&](std::size_t marker, std::size_t first, std::size_t last, SuspectReason reason) {
     suspects.push_back({marker, first, last, tracks[first].time_ms, tracks[last].time_ms, reason});
   };
+  const std::vector<std::vector<std::size_t>> neighbours =
+      nearestNeighbours(tracks, calibration, markers);
   for (std::size_t m = 0; m < markers; ++m) {
     for (const StateSpan& span : markerStateSpans(tracks, m)) {
       if (span.state == ValueState::lost || span.state == ValueState::interpolated) {
@@ -131,7 +175,7 @@ std::vector<SuspectSpan> findSuspects(const Clip& tracks, const markers::Calibra
       }
     }
     // A jump out and, within max_jump_run frames, one roughly back: the run between is suspect.
-    const std::vector<Jump> jumps = jumpsOf(tracks, m, markers, options.jump_px);
+    const std::vector<Jump> jumps = jumpsOf(tracks, m, markers, neighbours[m], options.jump_px);
     for (std::size_t j = 0; j < jumps.size(); ++j) {
       const std::size_t first = jumps[j].frame;
       std::size_t last = first;

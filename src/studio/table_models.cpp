@@ -63,9 +63,15 @@ QVariant MarkerCountsModel::data(const QModelIndex& index, int role) const {
 }
 
 QVariant MarkerCountsModel::headerData(int section, Qt::Orientation orientation, int role) const {
-  if (role != Qt::DisplayRole || orientation != Qt::Horizontal) return {};
-  const QString names[] = {tr("marker"),    tr("found"),      tr("lost"),
-                           tr("filled in"), tr("confidence"), tr("now")};
+  if (orientation != Qt::Horizontal) return {};
+  if (role == Qt::ToolTipRole) {
+    if (section == 4) return tr("The tracker's mean confidence (0 to 1) over the found frames");
+    if (section == 5) return tr("The tracker's confidence on the frame shown");
+    return {};
+  }
+  if (role != Qt::DisplayRole) return {};
+  const QString names[] = {tr("marker"), tr("found"), tr("lost"),
+                           tr("filled"), tr("conf."), tr("now")};
   return names[std::clamp(section, 0, 5)];
 }
 

@@ -68,8 +68,9 @@ TrackPane::TrackPane(QWidget* parent)
   table_ = ui_->markerTable;
   table_->setModel(counts_model_);
   table_->verticalHeader()->setVisible(false);
-  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
-  table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+  // Every column as wide as its contents (whole marker names), the last one takes what is left.
+  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  table_->horizontalHeader()->setStretchLastSection(true);
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   settings_model_ = new TrackerSettingsModel(this);
   settings_ = ui_->trackerSettings;

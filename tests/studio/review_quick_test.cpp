@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <QApplication>
+#include <QListWidget>
 #include <QMouseEvent>
 #include <QProcess>
 #include <QTabWidget>
@@ -21,6 +22,7 @@
 #include "ilme/studio/studio_document.hpp"
 #include "ilme/studio/suspects.hpp"
 #include "ilme/studio/table_models.hpp"
+#include "ilme/studio/timeline_widget.hpp"
 #include "ilme/studio/track_pane.hpp"
 #include "studio_fixture.hpp"
 
@@ -221,7 +223,7 @@ TEST_CASE("the Track pane draws the focus marker's trail, the kept blobs and the
   }
   REQUIRE(n > 0);
   const auto* counts = pane.countsModel();
-  CHECK(counts->headerData(4, Qt::Horizontal).toString() == "confidence");
+  CHECK(counts->headerData(4, Qt::Horizontal, Qt::ToolTipRole).toString().contains("confidence"));
   CHECK(counts->index(static_cast<int>(kMarker), 4).data().toString() ==
         QString::number(sum / n, 'f', 2));
   CHECK(counts->index(static_cast<int>(kMarker), 5).data().toString() ==
@@ -322,6 +324,21 @@ TEST_CASE("low confidence, a swap and a close second blob are suspects where the
     CHECK(low[0].marker == 1);
     CHECK(low[0].first_frame == 10);
     CHECK(low[0].last_frame == 12);
+  }
+  SECTION("c and its neighbour d move down together (the jaw opening): no jump") {
+    Clip tracks = syntheticTracks(40);
+    for (std::size_t f = 15; f < 40; ++f) {
+      tracks.frameAt(f).values[2 * 3 + 1] += 20.0;
+      tracks.frameAt(f).values[3 * 3 + 1] += 20.0;
+    }
+    CHECK(ofReason(studio::findSuspects(tracks, nullptr), studio::SuspectReason::jump).empty());
+    // c alone: a jump of c, and only of c.
+    Clip alone = syntheticTracks(40);
+    for (std::size_t f = 15; f < 40; ++f) alone.frameAt(f).values[2 * 3 + 1] += 20.0;
+    const auto jumps = ofReason(studio::findSuspects(alone, nullptr), studio::SuspectReason::jump);
+    REQUIRE(jumps.size() == 1);
+    CHECK(jumps[0].marker == 2);
+    CHECK(jumps[0].first_frame == 15);
   }
   SECTION("b and c exchange places on frames 20..24") {
     Clip tracks = syntheticTracks(40);
@@ -447,4 +464,40 @@ TEST_CASE("a new project never saved, killed mid-edit, is offered again at the n
   studio::MainWindow third;
   CHECK_FALSE(third.offerUnsavedRecovery());
   qunsetenv("ILME_RECOVERY_DIR");
+}
+
+TEST_CASE("low-confidence frames are in the review list and marked on the timeline") {
+  test::TrackedStudio studio;
+  studio::StudioDocument& doc = *studio.window.document();
+  Clip tracks = doc.tracks();
+  // The tracker doubted nothing here; make it doubt the marker on frames 40..44.
+  for (std::size_t f = 0; f < tracks.size(); ++f) {
+    for (float& c : tracks.frameAt(f).confidence) c = std::max(c, 0.9f);
+  }
+  for (std::size_t f = kFrame; f < kFrame + 5; ++f) {
+    REQUIRE(markerState(tracks[f], kMarker) == ValueState::observed);
+    tracks.frameAt(f).confidence[kMarker] = 0.3f;
+  }
+  doc.setTracks(tracks, *doc.trackSummary());
+  const auto& suspects = doc.suspects();
+  const auto low = std::find_if(suspects.begin(), suspects.end(), [](const auto& s) {
+    return s.reason == studio::SuspectReason::low_confidence;
+  });
+  REQUIRE(low != suspects.end());
+  CHECK(low->marker == kMarker);
+  CHECK(low->first_frame == kFrame);
+  CHECK(low->last_frame == kFrame + 4);
+  CHECK(std::count_if(suspects.begin(), suspects.end(), [](const auto& s) {
+          return s.reason == studio::SuspectReason::low_confidence;
+        }) == 1);
+  const auto& marks = studio.window.timeline()->lowConfidenceSpans();
+  REQUIRE(marks.size() == 1);
+  CHECK(marks[0].start_ms == tracks[kFrame].time_ms);
+  CHECK(marks[0].end_ms == tracks[kFrame + 4].time_ms);
+  bool listed = false;
+  for (int i = 0; i < studio.window.trackPane()->suspectList()->count(); ++i) {
+    listed = listed ||
+             studio.window.trackPane()->suspectList()->item(i)->text().contains("low tracking");
+  }
+  CHECK(listed);
 }

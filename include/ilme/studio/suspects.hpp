@@ -2,11 +2,13 @@
 //
 // A tracker can be confidently wrong (the lower lip on a tooth), so the review list gathers, per
 // marker, the spans a person should check: lost and filled-in spans (the tracker says so), a
-// jump the other markers do not share (a frame-to-frame move much larger than theirs, up to the
-// jump back), and a marker whose distances to both its nearest anatomical neighbours leave the
-// range the calibration's three expressions showed; the tracker's own doubt (its per marker-frame
-// confidence under `low_confidence`); a second candidate blob as likely as the one the marker
-// took (from the candidates the tracking pass kept); and two markers exchanging places (a swap).
+// jump the other markers do not share (a frame-to-frame move much larger than theirs and than
+// each of its two nearest neighbours' moves, so markers riding on the jaw together are no
+// jump; up to the jump back), and a marker whose distances to both its nearest anatomical
+// neighbours leave the range the calibration's three expressions showed; the tracker's own doubt
+// (its per marker-frame confidence under `low_confidence`); a second candidate blob as likely as
+// the one the marker took (from the candidates the tracking pass kept); and two markers exchanging
+// places (a swap).
 #pragma once
 
 #include <QString>
