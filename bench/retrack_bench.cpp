@@ -11,7 +11,8 @@
 // Also the usual case: the same correction with the default rejoin (1 px for 5 frames).
 // Then the studio's own drag (StudioDocument::correct: re-track, gap filling, one undo step),
 // after the studio's Track pass kept the candidates the tracker saw (keep_candidates), and
-// without them (decoding the video around the correction).
+// without them (decoding the video around the correction). Both include writing the unsaved
+// project's recovery (atomic, synced to disk), as every studio edit does.
 //
 // Usage: retrack_bench [--fresh]
 #include <QCoreApplication>
@@ -107,6 +108,9 @@ int main(int argc, char** argv) {
   char app_name[] = "retrack_bench";
   char* app_argv[] = {app_name, nullptr};
   QCoreApplication app(app_argc, app_argv);
+  // The document writes a recovery of the unsaved project on every edit (as the studio does);
+  // into the bench's folder, not the user's.
+  qputenv("ILME_RECOVERY_DIR", QByteArray::fromStdString((dir / "recovery").string()));
   TrackVideoOptions keep;
   keep.keep_candidates = true;
   double t0 = now();
