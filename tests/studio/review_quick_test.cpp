@@ -438,6 +438,7 @@ TEST_CASE("a new project never saved, killed mid-edit, is offered again at the n
   REQUIRE(child.waitForFinished(10000));
   CHECK(child.exitStatus() == QProcess::CrashExit);
 
+  const QByteArray recovery_before = qgetenv("ILME_RECOVERY_DIR");
   qputenv("ILME_RECOVERY_DIR", QByteArray::fromStdString(recovery_dir.string()));
   REQUIRE(studio::StudioDocument::newestUnsavedRecovery().has_value());
   studio::MainWindow next;
@@ -463,7 +464,7 @@ TEST_CASE("a new project never saved, killed mid-edit, is offered again at the n
   CHECK(pipeline::loadProject(capture.dir / "rescued.json").sources.corrections.has_value());
   studio::MainWindow third;
   CHECK_FALSE(third.offerUnsavedRecovery());
-  qunsetenv("ILME_RECOVERY_DIR");
+  qputenv("ILME_RECOVERY_DIR", recovery_before);
 }
 
 TEST_CASE("low-confidence frames are in the review list and marked on the timeline") {

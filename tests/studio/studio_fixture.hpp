@@ -30,6 +30,12 @@ inline QApplication& studioApp() {
   static char* argv[] = {name, nullptr};
   static QApplication* application = [] {
     QStandardPaths::setTestModeEnabled(true);
+    // Recoveries of never-saved projects go to a temp folder of this process, not the user's.
+    qputenv("ILME_RECOVERY_DIR",
+            QByteArray::fromStdString((std::filesystem::temp_directory_path() /
+                                       ("ilme-studio-test-recovery-" +
+                                        std::to_string(QCoreApplication::applicationPid())))
+                                          .string()));
     auto* app = new QApplication(argc, argv);
     QApplication::setOrganizationName("Ilme");
     QApplication::setApplicationName("Ilme studio test");
