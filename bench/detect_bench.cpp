@@ -3,7 +3,7 @@
 // memory for a short and a long clip. Goal (issue 3): decode + detect >= 0.9 of decode-only on
 // 2 cores; memory flat with clip length. Prints figures only; never fails on timing.
 //
-//   build/bench/detect_bench [--clips DIR] [--seconds S]
+//   build/bench/detect_bench [--clips DIR] [--seconds S] [--track-only]
 //
 // The clips are rendered once into DIR (default /tmp/ilme-detect-bench) and reused.
 #include <sys/resource.h>
@@ -149,10 +149,19 @@ fs::path makeLongerClip(const fs::path& source, const fs::path& out, int repeats
 int main(int argc, char** argv) {
   fs::path dir = "/tmp/ilme-detect-bench";
   double seconds = 20.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool track_only = false;  // --track-only: only the tracking-speed table
+  for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
-    if (flag == "--clips") dir = argv[i + 1];
-    if (flag == "--seconds") seconds = std::atof(argv[i + 1]);
+    if (flag == "--track-only") {
+      track_only = true;
+    } else if (flag == "--clips" && i + 1 < argc) {
+      dir = argv[++i];
+    } else if (flag == "--seconds" && i + 1 < argc) {
+      seconds = std::atof(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: detect_bench [--clips DIR] [--seconds S] [--track-only]\n");
+      return 2;
+    }
   }
   fs::create_directories(dir);
   struct Case {
@@ -163,42 +172,44 @@ int main(int argc, char** argv) {
   std::vector<fs::path> clips;
   for (const Case& c : cases) clips.push_back(ensureClip(dir, c.width, c.height, c.fps, seconds));
 
-  std::printf("\nDetection speed (%u cores; thesis: 38 fps for 720p30 on one core, table 4.1)\n",
-              std::thread::hardware_concurrency());
-  std::printf("%-16s %10s %12s %12s %8s %8s %10s %10s\n", "clip", "decode fps", "detect 1 thr",
-              "detect 2 thr", "ratio 1", "ratio 2", "x realtime", "x thesis");
-  for (std::size_t i = 0; i < clips.size(); ++i) {
-    const Case& c = cases[i];
-    std::int64_t frames = 0;
-    // Warm the file cache, then measure each mode twice and keep the best run.
-    decodeOnlyFps(clips[i], &frames);
-    double decode = 0.0, one = 0.0, two = 0.0;
-    double cpu_decode = 1e9, cpu_one = 1e9, cpu_two = 1e9;
-    double candidates = 0.0;
-    for (int run = 0; run < 3; ++run) {
-      decode = std::max(decode, decodeOnlyFps(clips[i], &frames));
-      cpu_decode = std::min(cpu_decode, g_cpu_ms_per_frame);
-      const auto s1 = decodeDetect(clips[i], 1);
-      one = std::max(one, s1.fps());
-      cpu_one = std::min(cpu_one, g_cpu_ms_per_frame);
-      const auto s2 = decodeDetect(clips[i], 2);
-      two = std::max(two, s2.fps());
-      cpu_two = std::min(cpu_two, g_cpu_ms_per_frame);
-      candidates = s2.candidatesPerFrame();
+  if (!track_only) {
+    std::printf("\nDetection speed (%u cores; thesis: 38 fps for 720p30 on one core, table 4.1)\n",
+                std::thread::hardware_concurrency());
+    std::printf("%-16s %10s %12s %12s %8s %8s %10s %10s\n", "clip", "decode fps", "detect 1 thr",
+                "detect 2 thr", "ratio 1", "ratio 2", "x realtime", "x thesis");
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+      const Case& c = cases[i];
+      std::int64_t frames = 0;
+      // Warm the file cache, then measure each mode twice and keep the best run.
+      decodeOnlyFps(clips[i], &frames);
+      double decode = 0.0, one = 0.0, two = 0.0;
+      double cpu_decode = 1e9, cpu_one = 1e9, cpu_two = 1e9;
+      double candidates = 0.0;
+      for (int run = 0; run < 3; ++run) {
+        decode = std::max(decode, decodeOnlyFps(clips[i], &frames));
+        cpu_decode = std::min(cpu_decode, g_cpu_ms_per_frame);
+        const auto s1 = decodeDetect(clips[i], 1);
+        one = std::max(one, s1.fps());
+        cpu_one = std::min(cpu_one, g_cpu_ms_per_frame);
+        const auto s2 = decodeDetect(clips[i], 2);
+        two = std::max(two, s2.fps());
+        cpu_two = std::min(cpu_two, g_cpu_ms_per_frame);
+        candidates = s2.candidatesPerFrame();
+      }
+      char label[64];
+      std::snprintf(label, sizeof(label), "%dx%d@%.0f", c.width, c.height, c.fps);
+      std::printf("%-16s %10.0f %12.0f %12.0f %8.2f %8.2f %10.1f %10.1f\n", label, decode, one, two,
+                  one / decode, two / decode, two / c.fps, two / 38.0);
+      std::printf(
+          "  %lld frames, %.1f candidates per frame, detection alone %.2f ms/frame on one "
+          "thread\n",
+          static_cast<long long>(frames), candidates, detectOnlyMs(clips[i], 60));
+      std::printf(
+          "  CPU ms per frame: decode %.2f, decode+detect %.2f (1 thr) %.2f (2 thr); "
+          "CPU ratio %.2f / %.2f\n",
+          cpu_decode, cpu_one, cpu_two, cpu_decode / cpu_one, cpu_decode / cpu_two);
+      std::fflush(stdout);
     }
-    char label[64];
-    std::snprintf(label, sizeof(label), "%dx%d@%.0f", c.width, c.height, c.fps);
-    std::printf("%-16s %10.0f %12.0f %12.0f %8.2f %8.2f %10.1f %10.1f\n", label, decode, one, two,
-                one / decode, two / decode, two / c.fps, two / 38.0);
-    std::printf(
-        "  %lld frames, %.1f candidates per frame, detection alone %.2f ms/frame on one "
-        "thread\n",
-        static_cast<long long>(frames), candidates, detectOnlyMs(clips[i], 60));
-    std::printf(
-        "  CPU ms per frame: decode %.2f, decode+detect %.2f (1 thr) %.2f (2 thr); "
-        "CPU ratio %.2f / %.2f\n",
-        cpu_decode, cpu_one, cpu_two, cpu_decode / cpu_one, cpu_decode / cpu_two);
-    std::fflush(stdout);
   }
 
   // Tracking at the decoder's speed (issue 11): `ilme track`'s path, decode + detect + track,
@@ -215,26 +226,41 @@ int main(int argc, char** argv) {
     const ilme::markers::Calibration calibration = ilme::markers::calibrateVideo(clips[i], cal);
     std::int64_t frames = 0;
     double decode = 0.0, windowed = 0.0, full = 0.0;
+    double cpu_decode = 1e9, cpu_windowed = 1e9;
+    ilme::markers::TrackVideoResult last;
     for (int run = 0; run < 3; ++run) {
       decode = std::max(decode, decodeOnlyFps(clips[i], &frames));
+      cpu_decode = std::min(cpu_decode, g_cpu_ms_per_frame);
       for (bool window : {true, false}) {
         ilme::markers::TrackVideoOptions options;
         options.windowed = window;
         const auto started = std::chrono::steady_clock::now();
-        const auto result = ilme::markers::trackVideo(clips[i], calibration, options, {}, "bench");
+        const double cpu = cpuSeconds();
+        auto result = ilme::markers::trackVideo(clips[i], calibration, options, {}, "bench");
         const double took =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
         const double fps = static_cast<double>(result.tracks.size()) / took;
         (window ? windowed : full) = std::max(window ? windowed : full, fps);
+        if (window) {
+          cpu_windowed = std::min(cpu_windowed, 1000.0 * (cpuSeconds() - cpu) /
+                                                    static_cast<double>(result.tracks.size()));
+          last = std::move(result);
+        }
       }
     }
     char label[64];
     std::snprintf(label, sizeof(label), "%dx%d@%.0f", c.width, c.height, c.fps);
     std::printf("%-16s %10.0f %14.0f %14.0f %8.2f %8.2f\n", label, decode, windowed, full,
                 windowed / decode, full / decode);
+    std::printf(
+        "  windowed: %lld of %lld frames in full, %.1f %% of the pixels detected; CPU ms per "
+        "frame: decode %.2f, windowed track %.2f (CPU ratio %.2f)\n",
+        static_cast<long long>(last.frames_full), static_cast<long long>(last.frames_detected),
+        100.0 * last.pixels_detected_share, cpu_decode, cpu_windowed, cpu_decode / cpu_windowed);
     std::fflush(stdout);
   }
 
+  if (track_only) return 0;
   // Memory: the 720p clip cut to 5 s against the same clip looped to 6x its length.
   const fs::path short_clip = makeLongerClip(clips[0], dir / "short_5s.mp4", 1, 5.0);
   const fs::path long_clip = makeLongerClip(clips[0], dir / "long_6x.mp4", 6, 0.0);

@@ -12,6 +12,7 @@
 // Speed: tracking alone (detections in memory) and reading the detections CSV + tracking, fps.
 //
 // Usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] [--hazards normal|hard]
+//                    [--corrections] [--misses] [--tune NAME=VALUE] [--one-direction]
 //   defaults 3 seeds, 100 s = 3000 frames each; --stress renders poorer conditions (3x wobble,
 //   twice the noise, brighter skin, uneven light); --hazards renders footage the tracker was not
 //   tuned to (issue 11: teeth rows, tucks behind the teeth, rectangular tape, glints, placement
@@ -67,7 +68,15 @@ struct Score {
   }
 };
 
-std::vector<Score> score(const Clip& tracks, const Clip& truth, std::size_t markers) {
+// Truly visible: the truth shows the marker and its centre lies inside the image (the
+// generator's truth keeps a marker carried past the image's edge as shown).
+bool trulyVisible(const Frame& g, std::size_t c, double width, double height) {
+  return g.states[c] == ValueState::observed && g.values[c] >= 0.0 && g.values[c] < width &&
+         g.values[c + 1] >= 0.0 && g.values[c + 1] < height;
+}
+
+std::vector<Score> score(const Clip& tracks, const Clip& truth, std::size_t markers, double width,
+                         double height) {
   std::vector<Score> out(markers);
   const std::size_t frames = std::min(tracks.size(), truth.size());
   for (std::size_t f = 0; f < frames; ++f) {
@@ -76,7 +85,7 @@ std::vector<Score> score(const Clip& tracks, const Clip& truth, std::size_t mark
     for (std::size_t m = 0; m < markers; ++m) {
       const std::size_t c = m * 3;
       Score& s = out[m];
-      const bool visible = g.states[c] == ValueState::observed;
+      const bool visible = trulyVisible(g, c, width, height);
       if (visible) ++s.visible;
       if (t.states[c] == ValueState::observed) {
         ++s.identifications;
@@ -99,6 +108,51 @@ std::vector<Score> score(const Clip& tracks, const Clip& truth, std::size_t mark
     }
   }
   return out;
+}
+
+// --misses: each marker's runs of wrong frames and of frames lost while truly visible, one line
+// per run (first frame, length, largest error, mean confidence), to study what goes wrong.
+void printMisses(int seed, const Clip& tracks, const Clip& truth,
+                 const std::vector<std::string>& ids, double width, double height) {
+  const std::size_t frames = std::min(tracks.size(), truth.size());
+  for (std::size_t m = 0; m < ids.size(); ++m) {
+    const std::size_t c = m * 3;
+    int kind = 0;  // 0 right/lost-hidden, 1 wrong, 2 lost while visible
+    std::size_t start = 0;
+    double worst = 0.0, confidence = 0.0;
+    for (std::size_t f = 0; f <= frames; ++f) {
+      int k = 0;
+      double d = 0.0;
+      if (f < frames) {
+        const Frame& t = tracks[f];
+        const Frame& g = truth[f];
+        const bool visible = trulyVisible(g, c, width, height);
+        if (t.states[c] == ValueState::observed) {
+          d = visible ? std::hypot(t.values[c] - g.values[c], t.values[c + 1] - g.values[c + 1])
+                      : 1e9;
+          k = d > 3.0 ? 1 : 0;
+        } else if (visible) {
+          k = 2;
+        }
+      }
+      if (k != kind) {
+        if (kind != 0) {
+          std::printf("miss seed %d %s %s frames %zu..%zu (%zu) worst %.1f px conf %.2f\n", seed,
+                      ids[m].c_str(), kind == 1 ? "WRONG" : "lost", start, f - 1, f - start,
+                      worst >= 1e9 ? -1.0 : worst, confidence / double(f - start));
+        }
+        kind = k;
+        start = f;
+        worst = 0.0;
+        confidence = 0.0;
+      }
+      if (k != 0) {
+        worst = std::max(worst, d);
+        const Frame& t = tracks[f];
+        if (m < t.confidence.size()) confidence += t.confidence[m];
+      }
+    }
+  }
 }
 
 std::string pct(std::int64_t part, std::int64_t whole) {
@@ -142,6 +196,8 @@ int main(int argc, char** argv) {
   bool fresh = false;
   bool stress = false;
   bool corrections = false;  // --corrections: one correction per wrong run, then re-tracked
+  bool misses = false;       // --misses: list each marker's runs of wrong and lost frames
+  TrackerOptions tuned;      // --tune NAME=VALUE, --one-direction
   synth::Hazards hazards = synth::Hazards::none;
   std::string hazards_word = "none";
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -156,6 +212,20 @@ int main(int argc, char** argv) {
       stress = true;
     else if (!std::strcmp(argv[i], "--corrections"))
       corrections = true;
+    else if (!std::strcmp(argv[i], "--misses"))
+      misses = true;
+    else if (!std::strcmp(argv[i], "--tune") && i + 1 < argc && std::strchr(argv[i + 1], '=')) {
+      // --tune NAME=VALUE: one of the tracker's tunables (as ilme track --tune), for experiments.
+      const std::string text = argv[++i];
+      const std::size_t eq = text.find('=');
+      const Status set = tuned.set(text.substr(0, eq), std::atof(text.c_str() + eq + 1));
+      if (!set || !tuned.validate()) {
+        std::fprintf(stderr, "track_bench: --tune %s: %s\n", text.c_str(),
+                     (!set ? set : tuned.validate()).message().c_str());
+        return 2;
+      }
+    } else if (!std::strcmp(argv[i], "--one-direction"))
+      tuned.both_directions = false;
     else if (!std::strcmp(argv[i], "--hazards") && i + 1 < argc &&
              synth::hazardsFromString(argv[i + 1])) {
       hazards_word = argv[++i];
@@ -163,7 +233,8 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] "
-                   "[--hazards none|normal|hard] [--corrections]\n");
+                   "[--hazards none|normal|hard] [--corrections] [--misses] [--tune NAME=VALUE] "
+                   "[--one-direction]\n");
       return 2;
     }
   }
@@ -179,12 +250,16 @@ int main(int argc, char** argv) {
     int calibration_failures = 0;
     for (int seed = 1; seed <= seeds; ++seed) {
       char name[64];
-      std::snprintf(name, sizeof name, "seed%d-%gs%s%s%s", seed, duration_s,
+      // The names carry the generator's and the detector's revisions, so a cache made by an
+      // older build is not scored as if this one had made it ("-v2": hazards vignetting before
+      // the clip; "d2": saturated-core centre only on a plateau it is pulled off).
+      std::snprintf(name, sizeof name, "seed%d-%gs%s%s%s%s", seed, duration_s,
                     stress ? "-stress" : "", hazards == synth::Hazards::none ? "" : "-hazards-",
-                    hazards == synth::Hazards::none ? "" : hazards_word.c_str());
+                    hazards == synth::Hazards::none ? "" : hazards_word.c_str(),
+                    hazards == synth::Hazards::none ? "" : "-v2");
       const fs::path dir = root / name;
       const fs::path video = dir / "capture.mp4";
-      const fs::path detections = dir / "detections.csv";
+      const fs::path detections = dir / "detections-d2.csv";
       if (fresh || !fs::exists(dir / "truth" / "markers.csv") || !fs::exists(video)) {
         synth::CaptureOptions capture;
         capture.seed = static_cast<std::uint64_t>(seed);
@@ -231,7 +306,7 @@ int main(int argc, char** argv) {
       const double read_s = now() - t0;
       t0 = now();
       TrackSummary summary;
-      const Clip tracks = trackFrames(calibration, frames, {}, Progress{}, &summary);
+      const Clip tracks = trackFrames(calibration, frames, tuned, Progress{}, &summary);
       const double track_s = now() - t0;
       track_seconds += track_s;
       read_track_seconds += read_s + track_s;
@@ -242,6 +317,8 @@ int main(int argc, char** argv) {
         std::printf("seed %d: WARNING %zu tracked frames, %zu truth frames\n", seed, tracks.size(),
                     truth.size());
       }
+      const double width = calibration.video_width, height = calibration.video_height;
+      if (misses) printMisses(seed, tracks, truth, ids, width, height);
       if (corrections) {
         const bench::CorrectionRun run =
             bench::correctWrongRuns(tracks, truth, calibration, frames);
@@ -273,8 +350,8 @@ int main(int argc, char** argv) {
       const Clip thesis_tracks =
           trackFrames(calibration, frames, thesis, Progress{}, &thesis_summary);
 
-      const auto s = score(tracks, truth, ids.size());
-      const auto st = score(thesis_tracks, truth, ids.size());
+      const auto s = score(tracks, truth, ids.size(), width, height);
+      const auto st = score(thesis_tracks, truth, ids.size(), width, height);
       if (optimal_total.empty()) {
         optimal_total.resize(ids.size());
         thesis_total.resize(ids.size());

@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -106,7 +107,8 @@ namespace {
 template <typename Track>
 std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration& calibration,
                            const TrackVideoOptions& options, const Progress& progress,
-                           Tracker& tracker, Track&& track) {
+                           Tracker& tracker, Track&& track, std::int64_t& frames_full,
+                           double& pixels_detected) {
   const DetectorOptions detector_options = detectorOptionsFrom(calibration.threshold_parameters);
   throwIfInvalid(detector_options.validate(), "the calibration's threshold parameters");
   MarkerDetector detector(detector_options);
@@ -153,9 +155,17 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
 
   const std::size_t m = calibration.layout.size();
   const double max_move = options.tracker.max_move_px_at_720p * calibration.video_height / 720.0;
+  const double res = calibration.video_height / 720.0;
   const int pad = detector_options.block_size_px / 2 + 2;
+  constexpr double kUnknown = std::numeric_limits<double>::infinity();
   std::vector<Point2d> previous(m);
   std::vector<char> had_previous(m, 0);
+  // Each marker's recent prediction error (a maximum decaying by kSpreadDecay per frame), px:
+  // sizes its window. Unknown (the widest window) until a prediction has been checked.
+  constexpr double kSpreadDecay = 0.97;
+  std::vector<double> spread(m, kUnknown);
+  std::vector<Point2d> predicted(m);
+  std::vector<char> was_predicted(m, 0);
   std::int64_t frames = 0;
   while (true) {
     media::VideoFrame frame;
@@ -172,26 +182,55 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
     }
     progress.checkCancelled();
     const auto& now = tracker.current();
-    bool full =
-        frames == 0 || options.full_frame_every <= 1 || frames % options.full_frame_every == 0;
-    for (std::size_t i = 0; i < m && !full; ++i) full = !now[i].found || !had_previous[i];
+    const bool full = frames == 0 || options.full_frame_every <= 1 ||
+                      frames % options.full_frame_every == 0 || tracker.refindsNext();
     FrameCandidates candidates;
     candidates.frame = frame.index;
     candidates.time_ms = frame.time_ms;
+    // Each marker's prediction for this frame: its last position plus its last motion.
+    for (std::size_t i = 0; i < m; ++i) {
+      was_predicted[i] = now[i].found && had_previous[i] ? 1 : 0;
+      if (was_predicted[i]) {
+        predicted[i] = {2.0 * now[i].x - previous[i].x, 2.0 * now[i].y - previous[i].y};
+      }
+    }
     if (full) {
       candidates.candidates = detector.detect(frame);
+      ++frames_full;
+      pixels_detected += static_cast<double>(frame.width) * frame.height;
     } else {
-      // One window per marker around its prediction; overlapping windows merge.
+      // One window per marker; overlapping windows merge.
       std::vector<cv::Rect> windows;
       for (std::size_t i = 0; i < m; ++i) {
-        const Point2d p{now[i].x, now[i].y};
-        const Point2d v = p - previous[i];
-        const Point2d c = p + v;
-        const double half = 0.5 * max_move + 2.0 * std::hypot(v.x, v.y);
-        windows.emplace_back(static_cast<int>(std::floor(c.x - half)),
-                             static_cast<int>(std::floor(c.y - half)),
-                             static_cast<int>(std::ceil(2.0 * half)) + 1,
-                             static_cast<int>(std::ceil(2.0 * half)) + 1);
+        double x0, y0, x1, y1;
+        if (now[i].found) {
+          // Around the prediction (last position + last motion), as wide as the prediction has
+          // recently been wrong plus the region's own size, never wider than the fixed window
+          // (half the max move + twice the last motion).
+          const Point2d p{now[i].x, now[i].y};
+          const Point2d v = had_previous[i] ? p - previous[i] : Point2d{};
+          const Point2d c = p + v;
+          const double widest = 0.5 * max_move + 2.0 * std::hypot(v.x, v.y);
+          double half = widest;
+          if (was_predicted[i] && spread[i] < kUnknown) {
+            half = std::min(
+                widest, 2.0 * spread[i] + std::sqrt(std::max(now[i].area_px2, 1.0)) + 4.0 * res);
+          }
+          x0 = c.x - half;
+          y0 = c.y - half;
+          x1 = c.x + half;
+          y1 = c.y + half;
+        } else {
+          // A lost marker: where the tracker will look for it.
+          const Tracker::SearchBox box = tracker.searchBox(i);
+          x0 = box.x0;
+          y0 = box.y0;
+          x1 = box.x1;
+          y1 = box.y1;
+        }
+        const int ix = static_cast<int>(std::floor(x0)), iy = static_cast<int>(std::floor(y0));
+        windows.emplace_back(ix, iy, static_cast<int>(std::ceil(x1)) - ix + 1,
+                             static_cast<int>(std::ceil(y1)) - iy + 1);
       }
       for (bool merged = true; merged;) {
         merged = false;
@@ -210,6 +249,7 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
         cv::Rect padded(w.x - pad, w.y - pad, w.width + 2 * pad, w.height + 2 * pad);
         padded &= image;
         if (padded.area() <= 0) continue;
+        pixels_detected += padded.area();
         for (const Candidate& c : detector.detectIn(
                  frame, RegionOfInterest{padded.x, padded.y, padded.width, padded.height})) {
           // Only regions well inside the window are the same as a full-frame pass's (at the
@@ -232,6 +272,17 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
       previous[i] = {now[i].x, now[i].y};
     }
     track(candidates);
+    // Check the predictions: the error found widens (or, decaying, narrows) the next windows.
+    const auto& after = tracker.current();
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!after[i].found) {
+        spread[i] = kUnknown;
+        continue;
+      }
+      if (!was_predicted[i]) continue;
+      const double error = std::hypot(after[i].x - predicted[i].x, after[i].y - predicted[i].y);
+      spread[i] = spread[i] < kUnknown ? std::max(error, kSpreadDecay * spread[i]) : error;
+    }
     ++frames;
   }
   return frames;
@@ -255,16 +306,14 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
   const std::vector<std::string> ids = calibration.layout.ids();
   result.tracks = Clip(tracksLayout(ids));
   std::int64_t count = 0;
-  auto track = [&](const FrameCandidates& frame) {
-    if (!result.tracks.empty() && frame.time_ms <= result.tracks.endMs()) {
-      throw InputError("frame " + std::to_string(frame.frame) + " at " +
-                       std::to_string(frame.time_ms) +
-                       " ms does not come after the previous "
-                       "frame's " +
-                       std::to_string(result.tracks.endMs()) + " ms; detect again from the video");
-    }
-    const auto& obs = tracker.update(frame);
-    Frame out(frame.time_ms, ids.size() * 3);
+  // Both directions: the frames' candidates and the forward pass are kept for the backward pass
+  // (about 1 kB a frame); otherwise frames are tracked as they arrive and memory stays flat.
+  const bool both =
+      options.tracker.both_directions && options.tracker.method == AssignmentMethod::optimal;
+  std::vector<FrameCandidates> kept;
+  std::vector<std::vector<MarkerObservation>> forward;
+  auto append = [&](std::int64_t time_ms, const std::vector<MarkerObservation>& obs) {
+    Frame out(time_ms, ids.size() * 3);
     for (std::size_t i = 0; i < ids.size(); ++i) {
       const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;
       out.set(i * 3, obs[i].x, state);
@@ -273,6 +322,24 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
       out.confidence.push_back(static_cast<float>(obs[i].confidence));
     }
     result.tracks.append(std::move(out));
+  };
+  std::int64_t last_ms = 0;
+  auto track = [&](const FrameCandidates& frame) {
+    if (count > 0 && frame.time_ms <= last_ms) {
+      throw InputError("frame " + std::to_string(frame.frame) + " at " +
+                       std::to_string(frame.time_ms) +
+                       " ms does not come after the previous "
+                       "frame's " +
+                       std::to_string(last_ms) + " ms; detect again from the video");
+    }
+    last_ms = frame.time_ms;
+    const auto& obs = tracker.update(frame);
+    if (both) {
+      kept.push_back(frame);
+      forward.push_back(obs);
+    } else {
+      append(frame.time_ms, obs);
+    }
     if ((++count & 255) == 0) {
       progress.checkCancelled();
       progress.report(count, total, "track");
@@ -285,7 +352,13 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
       throw InputError(options.detections->string() + ": no frames; run 'ilme detect' again");
     }
   } else if (options.windowed) {
-    result.frames_detected = trackWindowed(video, calibration, options, progress, tracker, track);
+    double pixels = 0.0;
+    result.frames_detected = trackWindowed(video, calibration, options, progress, tracker, track,
+                                           result.frames_full, pixels);
+    if (result.frames_detected > 0) {
+      result.pixels_detected_share = pixels / (static_cast<double>(result.frames_detected) *
+                                               calibration.video_width * calibration.video_height);
+    }
   } else {
     DetectVideoOptions detect;
     detect.detector = detectorOptionsFrom(calibration.threshold_parameters);
@@ -296,8 +369,22 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
         video, detect, [&](FrameCandidates&& frame) { track(frame); }, quiet);
     result.frames_detected = summary.frames;
   }
-  progress.report(count, count, "track");
   result.summary = tracker.summary();
+  if (both) {
+    // The backward pass over the same candidates, then the two combined.
+    std::vector<std::vector<MarkerObservation>> backward(kept.size());
+    if (kept.size() > 1) {
+      Tracker back(calibration, options.tracker);
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        const std::size_t f = kept.size() - 1 - k;
+        if ((k & 255) == 0) progress.checkCancelled();
+        backward[f] = back.update(kept[f]);
+      }
+      forward = combineDirections(kept, forward, backward, result.summary);
+    }
+    for (std::size_t f = 0; f < kept.size(); ++f) append(kept[f].time_ms, forward[f]);
+  }
+  progress.report(count, count, "track");
   if (options.fill_gaps) {
     result.gaps = fillGaps(result.tracks, options.gaps);
     for (std::size_t i = 0; i < result.summary.markers.size(); ++i) {

@@ -8,34 +8,47 @@
 namespace ilme::markers {
 
 namespace {
-constexpr int kSaturated = 250;  // peak luma from which a region counts as saturated tape
-constexpr int kCoreDepth = 16;   // its core: the pixels within this many levels of the peak
+constexpr int kSaturated = 250;  // luma from which a pixel counts as clipped (saturated tape)
+constexpr int kCoreDepth = 16;   // a plateau's core: the pixels within this many levels of the peak
+// The core centre replaces the full intensity-weighted one only when the two are this far apart
+// (pixels at 720p, scaled with the image): on a lone tape piece they agree to noise (about 0.1 px)
+// and the full centre, from more pixels, is the more precise; a tooth or glint merged into the
+// region pulls the full centre by several pixels and the core, on the tape alone, stays.
+constexpr double kCorePullPx = 0.6;
 
-// The centre of a saturated region's core (the mask_ pixels within kCoreDepth of the peak),
-// weight luma - (peak - kCoreDepth), in box-relative + box.tl() pixel indices. False when the
-// core is too small to trust (a few noisy pixels touching 250 on unsaturated tape): under 10
-// pixels or under 10 % of the region.
+// The centre of a saturated region's core (the mask pixels within kCoreDepth of the peak),
+// weight luma - (peak - kCoreDepth), in image pixel indices, when the region holds a real
+// clipped plateau and the core lies more than pull_px from `full`, the region's full weighted
+// centre (something merged into the region pulls it); false otherwise. No real plateau: fewer
+// than 10 core pixels at >= kSaturated, or under 10 % of the region (a few noisy pixels touching
+// 250 on unsaturated tape, or a dimmed tape whose brightness merely grades up to 250: its "core"
+// would be the brighter side of a slope, not the tape's middle). (A floor at the clip level,
+// 249, would keep the brightest teeth out of the core, but a tape piece dimmed by vignetting to
+// about 255 clips on its brighter side only, and that floor puts its centre there, 3 to 4 px
+// off; keeping only the core's connected part that clips most did not help either: measured on
+// the hard hazard captures, bench/README.md.)
 bool coreCentreOf(const cv::Mat& src, const cv::Mat& mask, const cv::Rect& box, cv::Point origin,
-                  int peak, std::int64_t count, Candidate& c) {
+                  int peak, std::int64_t count, const Candidate& full, double pull_px,
+                  Candidate& c) {
   const int floor_luma = peak - kCoreDepth;
-  double core_w = 0.0, core_wx = 0.0, core_wy = 0.0;
-  std::int64_t core = 0;
+  double w_sum = 0.0, wx = 0.0, wy = 0.0;
+  std::int64_t plateau = 0;
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
     const std::uint8_t* l = src.ptr<std::uint8_t>(box.y + y) + box.x;
     for (int x = 0; x < box.width; ++x) {
       if (m[x] == 0 || l[x] <= floor_luma) continue;
+      if (l[x] >= kSaturated) ++plateau;
       const double w = l[x] - floor_luma;
-      ++core;
-      core_w += w;
-      core_wx += w * (origin.x + box.x + x);
-      core_wy += w * (origin.y + box.y + y);
+      w_sum += w;
+      wx += w * (origin.x + box.x + x);
+      wy += w * (origin.y + box.y + y);
     }
   }
-  if (core < 10 || 10 * core < count || core_w <= 0.0) return false;
-  c.x = core_wx / core_w;  // image pixel indices
-  c.y = core_wy / core_w;
-  return true;
+  if (plateau < 10 || 10 * plateau < count || w_sum <= 0.0) return false;
+  c.x = wx / w_sum;  // image pixel indices
+  c.y = wy / w_sum;
+  return std::hypot(c.x - full.x, c.y - full.y) > pull_px;
 }
 }  // namespace
 
@@ -216,6 +229,7 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
   const cv::Mat src = image(area);
   const double min_area = options_.minAreaFor(width, height);
   const double max_area = options_.maxAreaFor(width, height);
+  const double pull_px = kCorePullPx * std::min(width, height) / 720.0;
 
   // excess = luma - base (saturated at 0); foreground where excess > cut.
   double cut = 0.0;
@@ -276,16 +290,22 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
     if (options_.centre == CentreMethod::kThesis) {
       c.x = area.x + max_x;
       c.y = area.y + box.y + (box.height - 1) / 2.0;
-    } else if (options_.centre == CentreMethod::kSaturatedCore && peak >= kSaturated &&
-               coreCentreOf(src, mask_, box, area.tl(), peak, count, c)) {
-      // Tape saturates, teeth and skin glints do not: a region that does is centred on its
-      // near-saturated core, so a tooth merged with the lower lip's tape does not pull it.
-    } else if (sum_w > 0.0) {
-      c.x = sum_wx / sum_w;
-      c.y = sum_wy / sum_w;
     } else {
-      c.x = area.x + sum_x / count;
-      c.y = area.y + sum_y / count;
+      if (sum_w > 0.0) {
+        c.x = sum_wx / sum_w;
+        c.y = sum_wy / sum_w;
+      } else {
+        c.x = area.x + sum_x / count;
+        c.y = area.y + sum_y / count;
+      }
+      Candidate core;
+      // Tape saturates, teeth and skin glints do not: a region with a clipped plateau whose full
+      // centre is pulled off it (a tooth merged with the lower lip's tape) is centred on the core.
+      if (options_.centre == CentreMethod::kSaturatedCore && peak >= kSaturated &&
+          coreCentreOf(src, mask_, box, area.tl(), peak, count, c, pull_px, core)) {
+        c.x = core.x;
+        c.y = core.y;
+      }
     }
     // From pixel indices to image coordinates (docs/formats.md: pixel centres at integer + 0.5).
     c.x += 0.5;

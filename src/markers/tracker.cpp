@@ -16,6 +16,8 @@ namespace ilme::markers {
 namespace {
 
 constexpr double kInfeasible = 1e9;
+// Peak luma from which a region has clipped, as retro-reflective tape does (teeth: 150..245).
+constexpr double kTapePeakLuma = 250.0;
 
 std::string percent(std::int64_t part, std::int64_t whole) {
   char buffer[32];
@@ -49,6 +51,10 @@ std::vector<char> toothLike(const std::vector<Candidate>& candidates, Point2d ac
       if (dx > max_gap_px || dy > 0.4 * dx) continue;
       const double ratio = std::max(a.area_px2, 1e-3) / std::max(b.area_px2, 1e-3);
       if (ratio < 0.4 || ratio > 2.5) continue;
+      // Similar blobs: teeth in a row are alike in brightness too. Tape clips (its peak
+      // saturates), teeth do not: a saturated region beside an unsaturated one is the lower lip's
+      // tape (often merged with a tooth) beside the teeth, not two teeth.
+      if ((a.peak_luma >= kTapePeakLuma) != (b.peak_luma >= kTapePeakLuma)) continue;
       tooth[j] = tooth[k] = 1;
     }
   }
@@ -177,7 +183,9 @@ std::string TrackSummary::brief() const {
          ", envelope " + std::to_string(rejected_envelope) + ", teeth " +
          std::to_string(rejected_teeth) + ", articulation " +
          std::to_string(rejected_articulation) + ", low confidence " +
-         std::to_string(rejected_confidence);
+         std::to_string(rejected_confidence) + "; both directions: disagreed " +
+         std::to_string(directions_disagreed) + ", found backward " +
+         std::to_string(found_backward);
 }
 
 std::string TrackSummary::perMarker() const {
@@ -365,6 +373,40 @@ void Tracker::place(std::size_t marker, const MarkerObservation& observation) {
   }
 }
 
+bool Tracker::refindsNext() const {
+  if (options_.method == AssignmentMethod::thesis) return true;  // no envelope bound
+  std::size_t lost = 0;
+  for (const auto& s : state_) lost += s.found ? 0 : 1;
+  return !started_ || 2 * lost > state_.size();
+}
+
+Tracker::SearchBox Tracker::searchBox(std::size_t marker) const {
+  const MarkerState& s = state_.at(marker);
+  const Envelope& e = envelope_[marker];
+  if (s.found) {
+    const Point2d pred = s.position + options_.velocity_gain * s.velocity;
+    return {pred.x - max_move_px_, pred.y - max_move_px_, pred.x + max_move_px_,
+            pred.y + max_move_px_};
+  }
+  // As updateOptimal: within the grown radius of the face-relative prediction and within the
+  // envelope margin of the calibration segments moved with the face.
+  const Similarity2d& T = face_motion_;
+  const Point2d pred = T.apply(s.face_relative);
+  const double radius =
+      max_move_px_ * (1.0 + options_.lost_growth * static_cast<double>(s.frames_lost));
+  const Point2d a = T.apply(e.min), b = T.apply(e.neutral), c = T.apply(e.max);
+  const double margin = options_.envelope_margin_face * face_px_;
+  SearchBox box{std::min({a.x, b.x, c.x}) - margin, std::min({a.y, b.y, c.y}) - margin,
+                std::max({a.x, b.x, c.x}) + margin, std::max({a.y, b.y, c.y}) + margin};
+  box.x0 = std::max(box.x0, pred.x - radius);
+  box.y0 = std::max(box.y0, pred.y - radius);
+  box.x1 = std::min(box.x1, pred.x + radius);
+  box.y1 = std::min(box.y1, pred.y + radius);
+  if (box.x1 < box.x0) box.x1 = box.x0;
+  if (box.y1 < box.y0) box.y1 = box.y0;
+  return box;
+}
+
 const std::vector<MarkerObservation>& Tracker::update(const FrameCandidates& frame) {
   if (options_.method == AssignmentMethod::thesis) {
     updateThesis(frame);
@@ -507,8 +549,16 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
         ++summary_.rejected_area;
         continue;
       }
+      // Tape merged with a tooth beside it (a region that clips, larger than the tape alone):
+      // its mean is diluted by the tooth's area, so the share asked of it shrinks with the area
+      // the tape fills (never under 0.6 of the ratio); its confidence says "merged" below.
+      double luma_ratio = options_.min_luma_ratio;
+      if (cand.peak_luma >= kTapePeakLuma && e.clean_area > 0.0 &&
+          cand.area_px2 > 1.3 * e.clean_area) {
+        luma_ratio *= std::max(0.6, e.clean_area / cand.area_px2);
+      }
       if (options_.min_luma_ratio > 0.0 && e.luma > 0.0 && cand.mean_luma > 0.0 &&
-          cand.mean_luma < options_.min_luma_ratio * e.luma) {
+          cand.mean_luma < luma_ratio * e.luma) {
         ++summary_.rejected_brightness;
         continue;
       }
@@ -602,8 +652,16 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
       const Point2d offset =
           state_[f].offset_known ? state_[f].anchor_offset : T.applyVector(cal[0]);
       const Point2d expected = anchor_p + offset;
+      // A follower lost for some frames: its last offset may no longer hold (the lips part and
+      // close as the jaw moves, or the offset was last seen on a region pulled toward the
+      // teeth), so look further, up to 3x, but beyond r only at regions that clip as tape does
+      // and only toward the anchor.
+      const double r_look =
+          state_[f].found
+              ? r
+              : std::min(3.0 * r, r * (1.0 + 0.25 * static_cast<double>(state_[f].frames_lost)));
       std::int32_t best = -1;
-      double best_d2 = r * r;
+      double best_d2 = r_look * r_look;
       for (std::size_t j = 0; j < n; ++j) {
         if (cost_[f * cols + j] >= kInfeasible) continue;
         bool taken = false;
@@ -613,6 +671,13 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
         if (taken) continue;
         const Point2d p{frame.candidates[j].x, frame.candidates[j].y};
         const double d2 = distSq(p, expected);
+        // Beyond r: only clipped tape, and not farther from the anchor than expected (the
+        // teeth sit on the lip's far side from the chin, toward the nose).
+        if (d2 > r * r &&
+            (frame.candidates[j].peak_luma < kTapePeakLuma ||
+             std::sqrt(distSq(p, anchor_p)) > std::hypot(offset.x, offset.y) + 0.5 * r)) {
+          continue;
+        }
         // The offset must stay within the calibration's offsets (turned with the face).
         const Point2d o = p - anchor_p;
         const double env =
@@ -628,7 +693,7 @@ void Tracker::updateOptimal(const FrameCandidates& frame) {
         ++summary_.rejected_articulation;
         choice[f] = best;
       }
-      if (best >= 0) confidence[f] *= 1.0 - 0.5 * best_d2 / (r * r);
+      if (best >= 0) confidence[f] *= 1.0 - 0.5 * best_d2 / (r_look * r_look);
     }
   }
 
@@ -757,26 +822,107 @@ void Tracker::updateThesis(const FrameCandidates& frame) {
   commit(frame, choice, {});
 }
 
+std::vector<std::vector<MarkerObservation>> combineDirections(
+    const std::vector<FrameCandidates>& frames,
+    const std::vector<std::vector<MarkerObservation>>& forward,
+    const std::vector<std::vector<MarkerObservation>>& backward, TrackSummary& summary) {
+  if (forward.size() != frames.size() || backward.size() != frames.size()) {
+    throw std::invalid_argument("combineDirections: passes of different lengths");
+  }
+  std::vector<std::vector<MarkerObservation>> out = forward;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    std::vector<MarkerObservation>& o = out[f];
+    const std::vector<MarkerObservation>& b = backward[f];
+    if (b.size() != o.size()) throw std::invalid_argument("combineDirections: marker counts");
+    std::vector<char> used(frames[f].candidates.size(), 0);
+    for (std::size_t i = 0; i < o.size(); ++i) {
+      if (!o[i].found || !b[i].found) continue;
+      if (o[i].candidate != b[i].candidate && std::hypot(o[i].x - b[i].x, o[i].y - b[i].y) > 1.5) {
+        if (f > 0) {  // lost holds the previous position, as the tracker's own losses do
+          o[i].x = out[f - 1][i].x;
+          o[i].y = out[f - 1][i].y;
+        }
+        o[i].found = false;
+        o[i].candidate = -1;
+        o[i].confidence = 0.0;
+        ++summary.directions_disagreed;
+        continue;
+      }
+      o[i].confidence = std::max(o[i].confidence, b[i].confidence);
+    }
+    for (const MarkerObservation& x : o) {
+      if (x.found && x.candidate >= 0) used[static_cast<std::size_t>(x.candidate)] = 1;
+    }
+    for (std::size_t i = 0; i < o.size(); ++i) {
+      if (o[i].found || !b[i].found || b[i].candidate < 0) continue;
+      if (forward[f][i].found) continue;  // disagreed above: stays lost
+      const auto c = static_cast<std::size_t>(b[i].candidate);
+      if (c >= used.size() || used[c]) continue;
+      used[c] = 1;
+      o[i] = b[i];
+      ++summary.found_backward;
+    }
+  }
+  // Per-marker counts from the combined result (found again: a lost-to-found step).
+  for (std::size_t i = 0; i < summary.markers.size(); ++i) {
+    MarkerTrackCounts& counts = summary.markers[i];
+    counts.found = counts.lost = counts.reacquired = 0;
+    for (std::size_t f = 0; f < out.size(); ++f) {
+      if (i >= out[f].size()) continue;
+      if (out[f][i].found) {
+        ++counts.found;
+        if (f > 0 && !out[f - 1][i].found) ++counts.reacquired;
+      } else {
+        ++counts.lost;
+      }
+    }
+  }
+  return out;
+}
+
 Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
                  const TrackerOptions& options, const Progress& progress, TrackSummary* summary) {
   Tracker tracker(calibration, options);
   const std::vector<std::string> ids = calibration.layout.ids();
-  Clip clip(tracksLayout(ids));
-  clip.reserve(frames.size());
-  const auto total = static_cast<std::int64_t>(frames.size());
+  const bool both =
+      options.both_directions && options.method == AssignmentMethod::optimal && frames.size() > 1;
+  const auto total = static_cast<std::int64_t>(both ? 2 * frames.size() : frames.size());
+  std::vector<std::vector<MarkerObservation>> forward;
+  forward.reserve(frames.size());
   for (std::size_t f = 0; f < frames.size(); ++f) {
     if ((f & 255) == 0) {
       progress.checkCancelled();
       progress.report(static_cast<std::int64_t>(f), total, "track");
     }
-    if (!clip.empty() && frames[f].time_ms <= clip.endMs()) {
+    if (f > 0 && frames[f].time_ms <= frames[f - 1].time_ms) {
       throw InputError("detections: frame " + std::to_string(frames[f].frame) + " at " +
                        std::to_string(frames[f].time_ms) +
                        " ms does not come after the previous "
                        "frame's " +
-                       std::to_string(clip.endMs()) + " ms; detect again from the video");
+                       std::to_string(frames[f - 1].time_ms) + " ms; detect again from the video");
     }
-    const auto& obs = tracker.update(frames[f]);
+    forward.push_back(tracker.update(frames[f]));
+  }
+  TrackSummary result = tracker.summary();
+  std::vector<std::vector<MarkerObservation>> combined;
+  if (both) {
+    Tracker back(calibration, options);
+    std::vector<std::vector<MarkerObservation>> backward(frames.size());
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const std::size_t f = frames.size() - 1 - k;
+      if ((k & 255) == 0) {
+        progress.checkCancelled();
+        progress.report(static_cast<std::int64_t>(frames.size() + k), total, "track");
+      }
+      backward[f] = back.update(frames[f]);
+    }
+    combined = combineDirections(frames, forward, backward, result);
+  }
+  const std::vector<std::vector<MarkerObservation>>& final_obs = both ? combined : forward;
+  Clip clip(tracksLayout(ids));
+  clip.reserve(frames.size());
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const auto& obs = final_obs[f];
     Frame out(frames[f].time_ms, ids.size() * 3);
     for (std::size_t i = 0; i < ids.size(); ++i) {
       const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;
@@ -788,7 +934,7 @@ Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidat
     clip.append(std::move(out));
   }
   progress.report(total, total, "track");
-  if (summary) *summary = tracker.summary();
+  if (summary) *summary = result;
   return clip;
 }
 

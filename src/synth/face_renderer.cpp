@@ -201,6 +201,9 @@ struct FaceRenderer::Impl {
   std::size_t lower_lip = 0, control = 0;
   double nose_glint_peak = 0.0, eye_glint_peak = 0.0, glint_phase = 0.0;
   std::vector<std::uint16_t> vignette;  // luma factor x 256
+  // While markers and glints are added: the vignette they pass through before the sensor clips
+  // at 255 (their radiance is dimmed, then clipped, as light through the lens is). Null = none.
+  const std::uint16_t* additive_gain = nullptr;
 
   Impl(const FaceRenderOptions& options, const markers::MarkerLayout& l, const CaptureScript& sc)
       : o(options), layout(l), script(sc) {}
@@ -407,6 +410,7 @@ struct FaceRenderer::Impl {
           add += rectCoverage(cos_a * dx + sin_a * dy, -sin_a * dx + cos_a * dy, hw, hh, soft);
         }
         add *= share;
+        if (additive_gain) add *= additive_gain[static_cast<std::size_t>(j) * W + i] / 256.0;
         if (add >= 64.0) ++area;
         if (add < 0.5) continue;
         p[i] = static_cast<std::uint8_t>(std::min(255L, p[i] + std::lround(add)));
@@ -801,6 +805,9 @@ struct FaceRenderer::Impl {
       for (int i = 0; i < bw; ++i) {
         double add = 0.0;
         for (std::size_t c = 0; c < n; ++c) add += gx[c * bw + i] * gy[c * bh + j];
+        if (additive_gain) {
+          add *= additive_gain[static_cast<std::size_t>(j0 + j) * W + i0 + i] / 256.0;
+        }
         if (add >= 64.0) ++area;
         if (add < 0.5) continue;
         p[i] = static_cast<std::uint8_t>(std::min(255L, p[i] + std::lround(add)));
@@ -824,6 +831,17 @@ struct FaceRenderer::Impl {
     cv::warpAffine(stretched, frame, m, frame.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 
     drawFeatures(frame, e, w);
+    if (hz) {
+      // Vignetting (hazards) acts on the light before the sensor clips it: the scene so far
+      // (skin, teeth; all under 255) is dimmed here, and every bright spot added below (glints,
+      // tape) is dimmed by the same factor before its sum clips at 255, so a bright tape piece
+      // near the image's edge still shows a flat saturated plateau, as real overexposed tape does.
+      const std::size_t total = static_cast<std::size_t>(W) * H;
+      for (std::size_t p = 0; p < total; ++p) {
+        luma[p] = static_cast<std::uint8_t>((luma[p] * vignette[p] + 128) >> 8);
+      }
+      additive_gain = vignette.data();
+    }
 
     // Glints on the eyes (not markers: no truth). Small ones always, a bigger one at times.
     if (e.blink < 0.5) {
@@ -920,10 +938,7 @@ struct FaceRenderer::Impl {
           addBlob(frame, {cv::Point2d(x, y)}, 0.0045 * s, eye_glint_peak * flicker);
         }
       }
-      const std::size_t total = static_cast<std::size_t>(W) * H;
-      for (std::size_t p = 0; p < total; ++p) {
-        luma[p] = static_cast<std::uint8_t>((luma[p] * vignette[p] + 128) >> 8);
-      }
+      additive_gain = nullptr;
     }
 
     // Sensor noise.

@@ -258,3 +258,133 @@ TEST_CASE("the adaptive threshold is luma > exact window mean + offset with repl
     }
   }
 }
+
+namespace {
+
+// A 720x720 frame (the centre's pull limit is given at 720p) on a background of luma 80.
+cv::Mat plainFrame() { return cv::Mat(720, 720, CV_8UC1, cv::Scalar(80)); }
+
+// The share of pixel (i, j) covered by a disc, from 8x8 sub-samples.
+double discCoverage(int i, int j, double cx, double cy, double radius) {
+  int inside = 0;
+  for (int a = 0; a < 8; ++a) {
+    for (int b = 0; b < 8; ++b) {
+      const double x = i + (a + 0.5) / 8.0, y = j + (b + 0.5) / 8.0;
+      if (std::hypot(x - cx, y - cy) <= radius) ++inside;
+    }
+  }
+  return inside / 64.0;
+}
+
+// The intensity-weighted centre of the pixels above `threshold` (weight luma - threshold, pixel
+// centres at integer + 0.5), worked out independently of the detector: the frame holds one region.
+cv::Point2d weightedCentre(const cv::Mat& luma, int threshold) {
+  double w = 0.0, wx = 0.0, wy = 0.0;
+  for (int j = 0; j < luma.rows; ++j) {
+    for (int i = 0; i < luma.cols; ++i) {
+      const int l = luma.at<std::uint8_t>(j, i);
+      if (l <= threshold) continue;
+      w += l - threshold;
+      wx += (l - threshold) * (i + 0.5);
+      wy += (l - threshold) * (j + 0.5);
+    }
+  }
+  return {wx / w, wy / w};
+}
+
+DetectorOptions globalAt(int threshold) {
+  DetectorOptions options;
+  options.threshold = ThresholdMode::kGlobal;
+  options.global_threshold = threshold;
+  return options;
+}
+
+}  // namespace
+
+TEST_CASE("a tooth merged with saturated tape does not pull the tape's centre") {
+  // A flat clipped tape disc (radius 6 px, centre known) with a tooth (luma 200, 10 x 8 px)
+  // touching its top edge: one region. The plateau's centre is the disc's; the full weighted
+  // centre is pulled toward the tooth.
+  cv::Mat luma = plainFrame();
+  const double cx = 300.3, cy = 300.7, radius = 6.0;
+  cv::rectangle(luma, cv::Rect(296, 287, 10, 8), cv::Scalar(200), cv::FILLED);
+  for (int j = 290; j < 312; ++j) {
+    for (int i = 290; i < 312; ++i) {
+      const double c = discCoverage(i, j, cx, cy, radius);
+      if (c <= 0.0) continue;
+      auto& p = luma.at<std::uint8_t>(j, i);
+      p = static_cast<std::uint8_t>(std::lround(p + c * (255.0 - p)));
+    }
+  }
+  const cv::Point2d full = weightedCentre(luma, 100);
+  REQUIRE(std::hypot(full.x - cx, full.y - cy) > 2.0);  // what the full centre would give
+
+  MarkerDetector detector(globalAt(100));
+  const std::vector<Candidate> found = detector.detect(luma);
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].x == Approx(cx).margin(0.1));
+  CHECK(found[0].y == Approx(cy).margin(0.1));
+}
+
+TEST_CASE("a region that only grades up to saturation keeps its full intensity-weighted centre") {
+  // A dimmed tape disc whose brightness rises from 200 on its left to 252 on its right (a
+  // vignetting slope, no clipped plateau): fewer than 10 pixels reach 250, so its centre is the
+  // full weighted one, not the centre of its brightest side.
+  cv::Mat luma = plainFrame();
+  const double cx = 400.4, cy = 200.6, radius = 7.0;
+  for (int j = 190; j < 212; ++j) {
+    for (int i = 390; i < 412; ++i) {
+      const double c = discCoverage(i, j, cx, cy, radius);
+      if (c <= 0.0) continue;
+      const double top = 226.0 + 26.0 * (i + 0.5 - cx) / radius;
+      auto& p = luma.at<std::uint8_t>(j, i);
+      p = static_cast<std::uint8_t>(std::lround(p + c * (top - p)));
+    }
+  }
+  int at_250 = 0;
+  double bright_x = 0.0;
+  int bright = 0;
+  for (int j = 0; j < luma.rows; ++j) {
+    for (int i = 0; i < luma.cols; ++i) {
+      const int l = luma.at<std::uint8_t>(j, i);
+      if (l >= 250) ++at_250;
+      if (l >= 236) {
+        bright_x += i + 0.5;
+        ++bright;
+      }
+    }
+  }
+  REQUIRE(at_250 < 10);
+  REQUIRE(bright >= 20);                  // the bright side, within 16 levels of the peak,
+  REQUIRE(bright_x / bright - cx > 3.0);  // lies well right of the disc's centre
+  const cv::Point2d full = weightedCentre(luma, 100);
+
+  MarkerDetector detector(globalAt(100));
+  const std::vector<Candidate> found = detector.detect(luma);
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].x == Approx(full.x).margin(1e-9));
+  CHECK(found[0].y == Approx(full.y).margin(1e-9));
+}
+
+TEST_CASE("a lone clipped tape piece keeps its full intensity-weighted centre") {
+  // A Gaussian spot of amplitude 350 over the background, clipped at 255: a real plateau, but
+  // nothing pulls the weighted centre off it, so the (more precise) full centre is given.
+  cv::Mat luma = plainFrame();
+  const double cx = 500.37, cy = 410.81, sigma = 4.0;
+  for (int j = 390; j < 432; ++j) {
+    for (int i = 480; i < 522; ++i) {
+      const double r2 = (i + 0.5 - cx) * (i + 0.5 - cx) + (j + 0.5 - cy) * (j + 0.5 - cy);
+      const double l = 80.0 + 350.0 * std::exp(-0.5 * r2 / (sigma * sigma));
+      luma.at<std::uint8_t>(j, i) = static_cast<std::uint8_t>(std::lround(std::min(255.0, l)));
+    }
+  }
+  const cv::Point2d full = weightedCentre(luma, 100);
+  MarkerDetector detector(globalAt(100));
+  const std::vector<Candidate> found = detector.detect(luma);
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].peak_luma == 255);
+  CHECK(found[0].x == Approx(full.x).margin(1e-9));
+  CHECK(found[0].y == Approx(full.y).margin(1e-9));
+  CHECK(found[0].x == Approx(cx).margin(0.05));
+  CHECK(found[0].y == Approx(cy).margin(0.05));
+}

@@ -218,3 +218,31 @@ TEST_CASE("the tracks CSV carries confidence as its last column and reads back b
   CHECK_THROWS_WITH(readTracksCsv(dir / "bad.csv"),
                     Catch::Contains("bad.csv") && Catch::Contains("confidence"));
 }
+
+TEST_CASE("the lower lip's tape merged with a tooth is still found, with less confidence") {
+  // A tooth touching the lower lip's tape makes one region: 2.5x the tape's area, its mean
+  // diluted to 0.7 of the tape's (under the 0.75 asked of a lone candidate), but clipped (255).
+  const MarkerLayout layout = test::thesisLayout();
+  const Similarity2d t = placement(300, 0, false, 640, 200);
+  Tracker tracker(handMadeCalibration(layout, t));
+  const std::size_t lower = layout.indexOf("lip_lower");
+  int frame = 0;
+  for (; frame < 10; ++frame) tracker.update(frameOf(frame, jawFace(layout, t, 0.05)));
+  for (int k = 0; k < 5; ++k, ++frame) {
+    auto candidates = jawFace(layout, t, 0.05);
+    Candidate& lip = candidates[lower];
+    lip.area_px2 *= 2.5;
+    lip.mean_luma *= 0.7;
+    const auto& obs = tracker.update(frameOf(frame, candidates));
+    REQUIRE(obs[lower].found);
+    CHECK(obs[lower].candidate == static_cast<std::int32_t>(lower));
+    CHECK(obs[lower].confidence < 0.9);
+  }
+  // The same region without the clip (a large dim blob: a tooth row's merge) is not taken.
+  auto candidates = jawFace(layout, t, 0.05);
+  candidates[lower].area_px2 *= 2.5;
+  candidates[lower].mean_luma *= 0.7;
+  candidates[lower].peak_luma = 230;
+  const auto& obs = tracker.update(frameOf(frame, candidates));
+  CHECK_FALSE(obs[lower].found);
+}

@@ -54,10 +54,14 @@ struct TrackVideoOptions {
   // A detections CSV of this video (`ilme detect`): tracking then skips decoding and detection.
   std::optional<std::filesystem::path> detections;
   // Windowed detection (no detections file): detect only in windows around the markers'
-  // predicted positions (half side 0.5 x the tracker's max move + twice the last frame's motion,
-  // plus the threshold's block as margin), with a full-frame pass on the first frame, on every
-  // frame after a marker is lost, and every `full_frame_every` frames. A region counts only when
-  // it lies inside its window, so the candidates the markers take are those of a full-frame pass.
+  // predicted positions (last position + last motion), plus the threshold's block as margin. A
+  // found marker's window is as wide as its prediction has recently been wrong (twice the
+  // largest error, decaying by 3 % a frame) plus its region's size, at most 0.5 x the tracker's
+  // max move + twice the last frame's motion; a lost marker's covers where the tracker searches
+  // for it (Tracker::searchBox). A full-frame pass on the first frame, when the tracker finds the
+  // face again (most markers lost), and every `full_frame_every` frames. A region counts only
+  // when it lies inside its window, so the candidates the markers take are those of a full-frame
+  // pass.
   // Default on; off = every frame in full, on `threads` workers (detectVideo).
   bool windowed = true;
   int full_frame_every = 30;
@@ -68,6 +72,10 @@ struct TrackVideoResult {
   TrackSummary summary;  // interpolated counts filled in from gap filling
   GapFillSummary gaps;
   std::int64_t frames_detected = 0;  // 0 when the detections came from a file
+  // Windowed detection: frames detected over the whole image, and the share of all decoded
+  // pixels the detector looked at (windows with their margins, and the full frames).
+  std::int64_t frames_full = 0;
+  double pixels_detected_share = 0.0;
 };
 
 // Checks the video's displayed size against the calibration, then tracks every frame (detecting

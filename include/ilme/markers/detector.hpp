@@ -46,10 +46,13 @@ enum class ThresholdMode {
 enum class CentreMethod {
   kIntensityWeighted,  // sub-pixel, weight luma - threshold (default)
   kThesis,             // the thesis's: largest x of the region, middle of its rows
-  kSaturatedCore,      // default: intensity weighted, but a region whose peak saturates (>= 250,
-                       // retro-reflective tape) is centred on its pixels within 16 levels of the
-                       // peak, weight luma - (peak - 16): teeth (luma 150..245) merged with the
-                       // tape beside them do not pull its centre
+  kSaturatedCore,      // default: intensity weighted, but a region holding a clipped plateau
+                       // (at least 10 pixels and 10 % of it at luma >= 250: retro-reflective tape)
+                       // whose weighted centre lies more than 0.6 px (720p, scaled) off the
+                       // plateau's is centred on its pixels within 16 levels of the peak and at
+                       // least 250, weight luma - floor: teeth (luma 150..245) merged with the
+                       // tape beside them do not pull its centre, and a lone piece keeps the
+                       // full centre
 };
 
 // A rectangle of the image, pixels, origin top-left. Parts outside the image are ignored.

@@ -111,6 +111,9 @@ struct TrackerOptions {
   // (the detector centres saturated tape on its core, so the centre holds; the confidence
   // says less sure); 1 = off. A region cut by the image's edge: fit x 0.2 (lost).
   double merged_doubt = 0.6;
+  // trackFrames / trackVideo: track the clip a second time, backward from its last frame, and
+  // combine the two passes (combineDirections). Default true; false = the forward pass alone.
+  bool both_directions = true;
 
   Status validate() const;
   // The tuning settings above by their field name ("max_area_ratio", ...), for `ilme track
@@ -147,6 +150,10 @@ struct TrackSummary {
   std::int64_t rejected_articulation = 0;  // jaw followers away from anchor + offset
   std::int64_t rejected_confidence = 0;    // found markers reported lost for low confidence
   std::int64_t unassigned_candidates = 0;  // candidates that no marker took (teeth, glints, ...)
+  // Both directions (combineDirections): marker-frames where the passes took different regions
+  // (reported lost), and where only the backward pass found the marker (reported found).
+  std::int64_t directions_disagreed = 0;
+  std::int64_t found_backward = 0;
 
   std::int64_t found() const;
   std::int64_t lost() const;
@@ -188,6 +195,17 @@ class Tracker {
   // Sets one marker of the current frame to where the animator says it is (found) or to not
   // visible, as if the tracker had decided so; the next update goes on from there.
   void place(std::size_t marker, const MarkerObservation& observation);
+  // Where the next update() can take marker i's candidate from, image pixels (x0, y0) to
+  // (x1, y1) (windowed detection, calibrate_video.hpp): a found marker's prediction +- the max
+  // move; a lost one's search area around where the face puts it, bounded by its calibration
+  // envelope (moved with the face) and the envelope margin. `refind` is true when the next
+  // update identifies the whole frame again (the start, or most markers lost): then any
+  // candidate may matter.
+  struct SearchBox {
+    double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+  };
+  SearchBox searchBox(std::size_t marker) const;
+  bool refindsNext() const;
   const std::vector<MarkerObservation>& current() const { return current_; }
   const TrackSummary& summary() const { return summary_; }
   const Calibration& calibration() const { return calibration_; }
@@ -240,10 +258,24 @@ class Tracker {
   std::vector<std::array<Point2d, 3>> anchor_offsets_;
 };
 
+// Combines a forward pass and a backward pass over the same frames (each `observations[f]` in
+// layout order, candidates indexing frames[f]) into one, per marker and frame:
+//  - found by both on the same region (or regions within 1.5 px): found, the higher confidence;
+//  - found by both on different regions: lost (one of them followed something else; a wrong
+//    identity is worse than a gap), counted in directions_disagreed;
+//  - found by one pass only: found as that pass says (a backward find only when no other marker
+//    took its region in this frame), counted in found_backward when it was the backward pass.
+// `summary` gets the counts, and its per-marker found / lost counts are recomputed.
+std::vector<std::vector<MarkerObservation>> combineDirections(
+    const std::vector<FrameCandidates>& frames,
+    const std::vector<std::vector<MarkerObservation>>& forward,
+    const std::vector<std::vector<MarkerObservation>>& backward, TrackSummary& summary);
+
 // Tracks every frame and returns the tracks clip (channels M.x, M.y, M.area per layout marker;
 // found = ValueState::observed, lost = ValueState::lost holding the previous position; each
-// frame's `confidence` holds one value per marker). Reports
-// progress as "track" and honours cancel.
+// frame's `confidence` holds one value per marker). With options.both_directions (optimal
+// method), the clip is tracked forward and backward and the passes combined (combineDirections).
+// Reports progress as "track" and honours cancel.
 Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
                  const TrackerOptions& options, const Progress& progress,
                  TrackSummary* summary = nullptr);
