@@ -116,6 +116,9 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
   std::mutex mutex;
   std::condition_variable changed;
   std::deque<media::VideoFrame> queue;
+  // Frames handed back after detection, decoded into again: no 1 to 3 MB allocation (and its
+  // zero fill and page faults) per frame.
+  std::vector<media::VideoFrame> spare;
   bool finished = false, stop = false;
   std::exception_ptr failure;
   constexpr std::size_t kQueue = 6;
@@ -128,6 +131,11 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
         changed.wait(lock, [&] { return stop || queue.size() < kQueue; });
         if (stop) break;
         queue.push_back(std::move(frame));
+        frame = media::VideoFrame{};
+        if (!spare.empty()) {
+          frame = std::move(spare.back());
+          spare.pop_back();
+        }
         changed.notify_all();
       }
     } catch (...) {
@@ -272,6 +280,10 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
       previous[i] = {now[i].x, now[i].y};
     }
     track(candidates);
+    {
+      std::lock_guard lock(mutex);
+      if (spare.size() < kQueue) spare.push_back(std::move(frame));
+    }
     // Check the predictions: the error found widens (or, decaying, narrows) the next windows.
     const auto& after = tracker.current();
     for (std::size_t i = 0; i < m; ++i) {
