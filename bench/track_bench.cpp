@@ -251,13 +251,12 @@ int main(int argc, char** argv) {
     for (int seed = 1; seed <= seeds; ++seed) {
       char name[64];
       // The names carry the generator's and the detector's revisions, so a cache made by an
-      // older build is not scored as if this one had made it ("-v3": hazards vignetting before
-      // the clip, tape covering what lies under it; "d2": saturated-core centre only on a plateau
-      // it is pulled off).
+      // older build is not scored as if this one had made it ("-v2": hazards vignetting before
+      // the clip; "d2": saturated-core centre only on a plateau it is pulled off).
       std::snprintf(name, sizeof name, "seed%d-%gs%s%s%s%s", seed, duration_s,
                     stress ? "-stress" : "", hazards == synth::Hazards::none ? "" : "-hazards-",
                     hazards == synth::Hazards::none ? "" : hazards_word.c_str(),
-                    hazards == synth::Hazards::none ? "" : "-v3");
+                    hazards == synth::Hazards::none ? "" : "-v2");
       const fs::path dir = root / name;
       const fs::path video = dir / "capture.mp4";
       const fs::path detections = dir / "detections-d2.csv";

@@ -409,14 +409,11 @@ struct FaceRenderer::Impl {
           const double dx = i + 0.5 - c.x, dy = j + 0.5 - c.y;
           add += rectCoverage(cos_a * dx + sin_a * dy, -sin_a * dx + cos_a * dy, hw, hh, soft);
         }
-        // The tape covers what lies under it (skin, a tooth) by its share of the exposure:
-        // over a bright tooth its soft edge must not clip as if the two lights added.
-        const double cover = std::min(1.0, add / static_cast<double>(centres.size()));
         add *= share;
         if (additive_gain) add *= additive_gain[static_cast<std::size_t>(j) * W + i] / 256.0;
         if (add >= 64.0) ++area;
         if (add < 0.5) continue;
-        p[i] = static_cast<std::uint8_t>(std::min(255L, std::lround(p[i] * (1.0 - cover) + add)));
+        p[i] = static_cast<std::uint8_t>(std::min(255L, p[i] + std::lround(add)));
       }
     }
     return area;
