@@ -369,6 +369,20 @@ int main(int argc, char** argv) {
       for (const auto& x : st) allt.add(x);
       std::printf("thesis wrong %s, lost %s\n", pct(allt.wrong, allt.identifications).c_str(),
                   pct(allt.lost_visible, allt.visible).c_str());
+      // One row of the goal table per seed (optimal method).
+      const auto at = [&](const char* id) {
+        for (std::size_t m = 0; m < ids.size(); ++m) {
+          if (ids[m] == id) return s[m];
+        }
+        return Score{};
+      };
+      const Score lip = at("lip_lower"), chin = at("chin");
+      std::printf(
+          "| seed %d | %s | %s | %s | %s (lower lip %s) | %.3f |\n", seed,
+          pct(all.wrong, all.identifications).c_str(), pct(lip.wrong, lip.identifications).c_str(),
+          pct(chin.wrong, chin.identifications).c_str(), pct(all.lost_visible, all.visible).c_str(),
+          pct(lip.lost_visible, lip.visible).c_str(),
+          all.right ? std::sqrt(all.sum_sq / double(all.right)) : 0.0);
     }
     char title[160];
     std::snprintf(title, sizeof title,
