@@ -55,16 +55,24 @@ struct TrackVideoOptions {
   // A detections CSV of this video (`ilme detect`): tracking then skips decoding and detection.
   std::optional<std::filesystem::path> detections;
   // Windowed detection (no detections file): detect only in windows around the markers'
-  // predicted positions (half side 0.5 x the tracker's max move + twice the last frame's motion,
-  // plus the threshold's block as margin), with a full-frame pass on the first frame, on every
-  // frame after a marker is lost, and every `full_frame_every` frames. A region counts only when
-  // it lies inside its window, so the candidates the markers take are those of a full-frame pass.
+  // predicted positions (last position + last motion), plus the threshold's block as margin. A
+  // found marker's window is as wide as its prediction has recently been wrong (twice the
+  // largest error, decaying by 3 % a frame) plus its region's size, at most 0.5 x the tracker's
+  // max move + twice the last frame's motion; a lost marker's covers where the tracker searches
+  // for it (Tracker::searchBox). A full-frame pass on the first frame, when the tracker finds the
+  // face again (most markers lost), and every `full_frame_every` frames. A region counts only
+  // when it lies inside its window, so the candidates the markers take are those of a full-frame
+  // pass.
   // Default on; off = every frame in full, on `threads` workers (detectVideo).
   bool windowed = true;
   int full_frame_every = 30;
   // Hand every frame's candidates, exactly as the tracker saw them, out in the result (about
   // 1 KB per frame), so a later re-track (corrections.hpp) needs no decoding; default off.
   bool keep_candidates = false;
+  // Both directions (TrackerOptions::both_directions): the backward pass runs over blocks of
+  // this many frames (a fresh tracker from each block's last frame back to its first), so about
+  // 1 kB a frame of one block is held however long the video is.
+  std::int64_t both_directions_block_frames = 3600;
 };
 
 struct TrackVideoResult {
@@ -75,6 +83,10 @@ struct TrackVideoResult {
   // With options.keep_candidates: frame i's candidates at [i], as the tracker saw them (windowed
   // detection: those of the windows). Empty otherwise.
   std::vector<FrameCandidates> candidates;
+  // Windowed detection: frames detected over the whole image, and the share of all decoded
+  // pixels the detector looked at (windows with their margins, and the full frames).
+  std::int64_t frames_full = 0;
+  double pixels_detected_share = 0.0;
 };
 
 // Checks the video's displayed size against the calibration, then tracks every frame (detecting
