@@ -319,14 +319,29 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
   result.tracks = Clip(tracksLayout(ids));
   std::int64_t count = 0;
   // Both directions: a block's candidates and forward pass are kept for its backward pass
-  // (about 1 kB a frame); otherwise frames are tracked as they arrive. Memory stays flat either way.
+  // (about 1 kB a frame); otherwise frames are tracked as they arrive. Memory stays flat either
+  // way.
   const bool both =
       options.tracker.both_directions && options.tracker.method == AssignmentMethod::optimal;
-  const std::size_t block = static_cast<std::size_t>(std::max<std::int64_t>(
-      2, options.both_directions_block_frames));
+  const std::size_t block =
+      static_cast<std::size_t>(std::max<std::int64_t>(2, options.both_directions_block_frames));
   std::vector<FrameCandidates> kept;
   std::vector<std::vector<MarkerObservation>> forward;
+  // Per-marker counts of what is appended (with both directions, the combined passes').
+  std::vector<MarkerTrackCounts> counts(ids.size());
+  std::vector<char> was_found(ids.size(), 0);
+  std::int64_t appended = 0;
   auto append = [&](std::int64_t time_ms, const std::vector<MarkerObservation>& obs) {
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      if (obs[i].found) {
+        ++counts[i].found;
+        if (appended > 0 && !was_found[i]) ++counts[i].reacquired;
+      } else {
+        ++counts[i].lost;
+      }
+      was_found[i] = obs[i].found ? 1 : 0;
+    }
+    ++appended;
     Frame out(time_ms, ids.size() * 3);
     for (std::size_t i = 0; i < ids.size(); ++i) {
       const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;
@@ -406,6 +421,13 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
   result.summary = tracker.summary();
   result.summary.directions_disagreed += combined.directions_disagreed;
   result.summary.found_backward += combined.found_backward;
+  if (both) {
+    for (std::size_t i = 0; i < counts.size() && i < result.summary.markers.size(); ++i) {
+      result.summary.markers[i].found = counts[i].found;
+      result.summary.markers[i].lost = counts[i].lost;
+      result.summary.markers[i].reacquired = counts[i].reacquired;
+    }
+  }
   progress.report(count, count, "track");
   if (options.fill_gaps) {
     result.gaps = fillGaps(result.tracks, options.gaps);

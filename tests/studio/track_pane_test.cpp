@@ -224,22 +224,23 @@ TEST_CASE("a tracker setting edited in the Track pane is saved and used by Track
   REQUIRE(window.trackPane()->track());
   window.trackPane()->job()->wait();
   REQUIRE(window.document()->trackSummary().has_value());
-  CHECK(window.document()->trackSummary()->rejected_brightness > 0);
+  const std::int64_t rejected_by_default = window.document()->trackSummary()->rejected_brightness;
 
-  // The brightness tests off, as a user would type it into the table.
-  CHECK(settings->setData(value("min_luma_ratio"), "0"));
-  CHECK(settings->setData(value("min_peak_ratio"), "0"));
-  CHECK(window.document()->trackingSettings().at("min_luma_ratio") == 0.0);
+  // The brightness tests at their strictest, as a user would type it into the table: the tape's
+  // own frame-to-frame noise now fails them, so Track rejects more regions than by default.
+  CHECK(settings->setData(value("min_luma_ratio"), "1"));
+  CHECK(settings->setData(value("min_peak_ratio"), "1"));
+  CHECK(window.document()->trackingSettings().at("min_luma_ratio") == 1.0);
   CHECK(value("min_luma_ratio").data(Qt::FontRole).value<QFont>().bold());
   CHECK(window.document()->isModified());
   REQUIRE(window.trackPane()->track());
   window.trackPane()->job()->wait();
-  CHECK(window.document()->trackSummary()->rejected_brightness == 0);
+  CHECK(window.document()->trackSummary()->rejected_brightness > rejected_by_default + 10);
 
   CHECK_FALSE(settings->setData(value("lost_cost"), "-3"));  // refused: the old value stays
   CHECK(window.document()->trackingSettings().count("lost_cost") == 0);
   CHECK(value("lost_cost").data().toString() == "30");
 
   REQUIRE(window.saveProjectAs(capture.project));
-  CHECK(pipeline::loadProject(capture.project).tracking.at("min_peak_ratio") == 0.0);
+  CHECK(pipeline::loadProject(capture.project).tracking.at("min_peak_ratio") == 1.0);
 }
