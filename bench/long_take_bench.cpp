@@ -1,19 +1,27 @@
 // Memory of long takes (issue 16): a one-hour 1080p60 capture through `ilme process`, and the
 // studio opening and scrubbing it, against a one-minute capture of the same kind.
 //
-// Usage: long_take_bench [WORK_DIR] [--minutes M] [--process-minutes P]
-//        (default /tmp/ilme-long-take, M = P = 60; the studio rows use M, the process rows P)
+// Usage: long_take_bench [WORK_DIR] [--minutes M] [--decode-minutes D] [--ilme PATH]
+//        (default /tmp/ilme-long-take, M = 60, D = 3; 0 skips the decoding rows; --ilme runs
+//        another build's ilme, e.g. main's, for the figures before a change)
 //
-// The hour is real 1080p60 H.264 with AAC sound, decoded by the real pipeline, made cheaply: a
-// 10 s synthetic capture (synth, 1920x1080 at 60 fps, x264 ultrafast) is calibrated, then copied
-// end to end without re-encoding (ffmpeg -stream_loop -c copy) into 1 and M minutes. The face
-// repeats every 10 s; every frame is still decoded, detected and tracked. Each run is a child
-// process, so its peak RSS (wait4's ru_maxrss) is its own:
-//   - process: `ilme process` of a project with that video, one take over all of it;
-//   - studio:  a StudioDocument opens the project (not processed: the video, its frame times) and
-//              scrubs 60 positions spread over the video, decoding each frame in colour.
-// Prints the peak RSS of each and the ratio 60 min / 1 min (goal: at most 1.10). Runs niced;
-// takes about as long as decoding and detecting the hour once.
+// The input is real 1080p60 H.264 with AAC sound, made cheaply: a 10 s synthetic capture (synth,
+// 1920x1080 at 60 fps, x264 ultrafast) is calibrated, then copied end to end without re-encoding
+// (ffmpeg -stream_loop -c copy) into 1 and M minutes. Its detections (`ilme detect`'s CSV of the
+// 10 s, every candidate of every frame) are repeated the same way, frame numbers and times shifted.
+// Each run is a child process, so its peak RSS (wait4's ru_maxrss) is its own:
+//   - process, from detections: `ilme process --detections` of a project with that video, one take
+//     over all of it. Everything after detection runs on every frame of the hour: tracking, gap
+//     filling, smoothing, normalization, the rig, the take's samples and the animation file, the
+//     tracks CSV, and the take's audio decoded from the hour's AAC and written as WAV. Decoding and
+//     detecting the frames is left out only because an hour of 1080p60 takes an hour or more on
+//     this machine; that step hands on one frame at a time (a bounded queue of decoded frames), so
+//     its memory does not grow with the take, which the next row checks:
+//   - process, decoding: plain `ilme process` of 1 and D minutes (decode, detect, track, all);
+//   - studio:  a StudioDocument opens the M-minute project (not processed: the video, its frame
+//              times) and scrubs 60 positions spread over the video, decoding each frame in colour;
+//              then the same after processing (its tracks.csv and animation file loaded).
+// Prints the peak RSS of each and the ratio long / 1 min (goal: at most 1.10). Runs niced.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -30,6 +38,7 @@
 #include <vector>
 
 #include "ilme/markers/calibrate_video.hpp"
+#include "ilme/markers/detections_csv.hpp"
 #include "ilme/studio/studio_document.hpp"
 #include "ilme/synth/capture.hpp"
 
@@ -121,6 +130,39 @@ fs::path makeLong(const fs::path& dir, int minutes) {
   return project;
 }
 
+// The segment's detections, once, by `ilme detect`.
+fs::path segmentDetections(const fs::path& dir, const fs::path& ilme) {
+  const fs::path csv = dir / "segment" / "detections.csv";
+  if (!fs::exists(csv)) {
+    const std::string command = "nice " + quoted(ilme) + " detect " +
+                                quoted(dir / "segment" / "capture.mp4") + " -o " + quoted(csv) +
+                                " >/dev/null";
+    if (shell(command) != 0) throw std::runtime_error("ilme detect failed: " + command);
+  }
+  return csv;
+}
+
+// The segment's detections repeated for `minutes`, as the stream-copied video repeats its frames:
+// frame k * 600 + i at k * 10 s + the segment's time of frame i.
+fs::path makeLongDetections(const fs::path& dir, const fs::path& ilme, int minutes) {
+  const fs::path csv = dir / (std::to_string(minutes) + "min-detections.csv");
+  if (fs::exists(csv)) return csv;
+  const std::vector<ilme::markers::FrameCandidates> segment =
+      ilme::markers::readDetectionsCsv(segmentDetections(dir, ilme));
+  const std::int64_t frames = static_cast<std::int64_t>(segment.size());
+  const std::int64_t segment_ms = 10000;
+  ilme::markers::DetectionsCsvWriter writer(csv);
+  for (int k = 0; k < minutes * 6; ++k) {
+    for (ilme::markers::FrameCandidates frame : segment) {
+      frame.frame += k * frames;
+      frame.time_ms += k * segment_ms;
+      writer.write(frame);
+    }
+  }
+  writer.commit();
+  return csv;
+}
+
 // Child mode: open the project in a StudioDocument and scrub it.
 int studioScrub(const fs::path& project) {
   int argc = 1;
@@ -154,61 +196,118 @@ std::string lastLine(const fs::path& log) {
   return last;
 }
 
+// A folder where the studio finds a processed take's tracks (tracks.csv beside the calibration).
+fs::path makeProcessedStudioProject(const fs::path& dir, int minutes) {
+  const std::string name = std::to_string(minutes) + "min";
+  const fs::path folder = dir / ("studio-" + name);
+  fs::create_directories(folder);
+  fs::copy_file(dir / "calibration.json", folder / "calibration.json",
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(dir / ("out-detections-" + name) / "tracks.csv", folder / "tracks.csv",
+                fs::copy_options::overwrite_existing);
+  const fs::path video = folder / (name + ".mp4");
+  if (!fs::exists(video)) fs::create_symlink(dir / (name + ".mp4"), video);
+  const fs::path project = folder / (name + ".json");
+  std::ofstream(project) << "{\"format\": \"ilme-project\", \"version\": 1, \"name\": \"" << name
+                         << "\", \"sources\": {\"video\": \"" << video.filename().string()
+                         << "\"}, \"calibration\": \"calibration.json\"}\n";
+  return project;
+}
+
+struct Row {
+  std::string what;
+  int long_minutes = 0;
+  ChildRun one, longer;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--studio-scrub") return studioScrub(argv[2]);
   fs::path dir = "/tmp/ilme-long-take";
   int minutes = 60;
-  int process_minutes = 60;
+  int decode_minutes = 3;
+  fs::path ilme_override;  // another build's ilme (the figures before a change)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--minutes" && i + 1 < argc) {
       minutes = std::atoi(argv[++i]);
-    } else if (a == "--process-minutes" && i + 1 < argc) {
-      process_minutes = std::atoi(argv[++i]);
+    } else if (a == "--decode-minutes" && i + 1 < argc) {
+      decode_minutes = std::atoi(argv[++i]);
+    } else if (a == "--ilme" && i + 1 < argc) {
+      ilme_override = argv[++i];
     } else {
       dir = a;
     }
   }
   fs::create_directories(dir);
-  const fs::path ilme = selfDir().parent_path() / "ilme";
+  const fs::path ilme =
+      ilme_override.empty() ? selfDir().parent_path() / "ilme" : fs::absolute(ilme_override);
   const fs::path self = fs::read_symlink("/proc/self/exe");
   makeSegment(dir);
+  std::vector<Row> rows;
+  bool ok = true;
+  auto report = [&](const std::string& what, int m, const ChildRun& run, const fs::path& log) {
+    std::printf("%-28s %3d min: exit %d in %4.0f s, peak RSS %6.1f MB: %s\n", what.c_str(), m,
+                run.exit_code, run.seconds, run.peak_rss_mb, lastLine(log).c_str());
+    ok = ok && run.exit_code == 0;
+  };
 
-  // The studio: open and scrub 1 and M minutes.
-  ChildRun studio[2];
-  for (int k = 0; k < 2; ++k) {
-    const int m = k == 0 ? 1 : minutes;
-    const fs::path project = makeLong(dir, m);
-    const fs::path log = dir / ("studio-" + std::to_string(m) + ".log");
-    studio[k] = runChild({self.string(), "--studio-scrub", project.string()}, log);
-    std::printf("studio  %3d min: %s\n", m, lastLine(log).c_str());
+  // ilme process from detections: 1 and M minutes.
+  {
+    Row row{"ilme process --detections", minutes, {}, {}};
+    for (int k = 0; k < 2; ++k) {
+      const int m = k == 0 ? 1 : minutes;
+      const std::string name = std::to_string(m) + "min";
+      const fs::path project = makeLong(dir, m);
+      const fs::path detections = makeLongDetections(dir, ilme, m);
+      const fs::path log = dir / ("process-detections-" + name + ".log");
+      ChildRun& run = k == 0 ? row.one : row.longer;
+      run = runChild({ilme.string(), "process", project.string(), "--detections",
+                      detections.string(), "-o", (dir / ("out-detections-" + name)).string()},
+                     log);
+      report(row.what, m, run, log);
+    }
+    rows.push_back(row);
   }
-  // ilme process: 1 and P minutes.
-  ChildRun process[2];
-  for (int k = 0; k < 2; ++k) {
-    const int m = k == 0 ? 1 : process_minutes;
-    const fs::path project = makeLong(dir, m);
-    const fs::path log = dir / ("process-" + std::to_string(m) + ".log");
-    process[k] = runChild({ilme.string(), "process", project.string(), "-o",
-                           (dir / ("out-" + std::to_string(m))).string()},
-                          log);
-    std::printf("process %3d min: exit %d in %.0f s: %s\n", m, process[k].exit_code,
-                process[k].seconds, lastLine(log).c_str());
+  // ilme process decoding every frame: 1 and D minutes.
+  if (decode_minutes > 1) {
+    Row row{"ilme process (decoding)", decode_minutes, {}, {}};
+    for (int k = 0; k < 2; ++k) {
+      const int m = k == 0 ? 1 : decode_minutes;
+      const std::string name = std::to_string(m) + "min";
+      const fs::path project = makeLong(dir, m);
+      const fs::path log = dir / ("process-" + name + ".log");
+      ChildRun& run = k == 0 ? row.one : row.longer;
+      run = runChild(
+          {ilme.string(), "process", project.string(), "-o", (dir / ("out-" + name)).string()},
+          log);
+      report(row.what, m, run, log);
+    }
+    rows.push_back(row);
   }
+  // The studio: open and scrub 1 and M minutes, before and after processing.
+  for (int processed = 0; processed < 2; ++processed) {
+    Row row{
+        processed ? "studio, processed: open + seeks" : "studio: open + 60 seeks", minutes, {}, {}};
+    for (int k = 0; k < 2; ++k) {
+      const int m = k == 0 ? 1 : minutes;
+      const fs::path project = processed ? makeProcessedStudioProject(dir, m) : makeLong(dir, m);
+      const fs::path log =
+          dir / ((processed ? "studio-processed-" : "studio-") + std::to_string(m) + ".log");
+      ChildRun& run = k == 0 ? row.one : row.longer;
+      run = runChild({self.string(), "--studio-scrub", project.string()}, log);
+      report(row.what, m, run, log);
+    }
+    rows.push_back(row);
+  }
+
   std::printf("\n| run | 1 min peak RSS | longer take | its peak RSS | ratio (goal <= 1.10) |\n");
   std::printf("|---|---|---|---|---|\n");
-  std::printf("| ilme process | %.0f MB | %d min | %.0f MB | %.2f |\n", process[0].peak_rss_mb,
-              process_minutes, process[1].peak_rss_mb,
-              process[1].peak_rss_mb / process[0].peak_rss_mb);
-  std::printf("| studio: open + 60 seeks | %.0f MB | %d min | %.0f MB | %.2f |\n",
-              studio[0].peak_rss_mb, minutes, studio[1].peak_rss_mb,
-              studio[1].peak_rss_mb / studio[0].peak_rss_mb);
-  std::printf("process: %.1f MB more per extra minute of 1080p60; wall %.0f s and %.0f s\n",
-              (process[1].peak_rss_mb - process[0].peak_rss_mb) / std::max(1, process_minutes - 1),
-              process[0].seconds, process[1].seconds);
-  const bool ok = process[0].exit_code == 0 && process[1].exit_code == 0 &&
-                  studio[0].exit_code == 0 && studio[1].exit_code == 0;
+  for (const Row& row : rows) {
+    std::printf("| %s | %.0f MB | %d min | %.0f MB | %.2f |\n", row.what.c_str(),
+                row.one.peak_rss_mb, row.long_minutes, row.longer.peak_rss_mb,
+                row.longer.peak_rss_mb / row.one.peak_rss_mb);
+  }
   return ok ? 0 : 1;
 }

@@ -255,14 +255,16 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
   const std::vector<std::string> ids = calibration.layout.ids();
   result.tracks = Clip(tracksLayout(ids));
   std::int64_t count = 0;
+  std::optional<std::int64_t> last_ms;
   auto track = [&](const FrameCandidates& frame) {
-    if (!result.tracks.empty() && frame.time_ms <= result.tracks.endMs()) {
+    if (last_ms && frame.time_ms <= *last_ms) {
       throw InputError("frame " + std::to_string(frame.frame) + " at " +
                        std::to_string(frame.time_ms) +
                        " ms does not come after the previous "
                        "frame's " +
-                       std::to_string(result.tracks.endMs()) + " ms; detect again from the video");
+                       std::to_string(*last_ms) + " ms; detect again from the video");
     }
+    last_ms = frame.time_ms;
     const auto& obs = tracker.update(frame);
     Frame out(frame.time_ms, ids.size() * 3);
     for (std::size_t i = 0; i < ids.size(); ++i) {
@@ -272,7 +274,11 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
       out.set(i * 3 + 2, obs[i].area_px2, state);
       out.confidence.push_back(static_cast<float>(obs[i].confidence));
     }
-    result.tracks.append(std::move(out));
+    if (options.on_frame) {
+      options.on_frame(std::move(out));
+    } else {
+      result.tracks.append(std::move(out));
+    }
     if ((++count & 255) == 0) {
       progress.checkCancelled();
       progress.report(count, total, "track");
@@ -298,7 +304,7 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
   }
   progress.report(count, count, "track");
   result.summary = tracker.summary();
-  if (options.fill_gaps) {
+  if (options.fill_gaps && !options.on_frame) {
     result.gaps = fillGaps(result.tracks, options.gaps);
     for (std::size_t i = 0; i < result.summary.markers.size(); ++i) {
       result.summary.markers[i].interpolated = result.gaps.filled[i];

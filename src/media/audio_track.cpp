@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <memory>
+#include <optional>
 
 #include "ffmpeg_util.hpp"
 #include "ilme/model/atomic_file.hpp"
@@ -46,8 +49,18 @@ struct SwrDeleter {
 
 }  // namespace
 
-AudioTrack AudioTrack::decode(const fs::path& path, const AudioDecodeOptions& options,
-                              const Progress& progress, std::int64_t* corrupt_packets) {
+namespace {
+
+// What the decoder hands on: the format once, then the sample frames in clock order from frame 0
+// (a late start's silence included), `count` frames interleaved at a time.
+struct AudioSink {
+  std::function<void(int sample_rate_hz, int channels)> on_format;
+  std::function<void(const float* samples, std::int64_t count)> on_samples;
+};
+
+// The decoding behind AudioTrack::decode, streamed: nothing of the track is kept here.
+void decodeStream(const fs::path& path, const AudioDecodeOptions& options, const Progress& progress,
+                  std::int64_t* corrupt_packets, const AudioSink& sink) {
   throwIfInvalid(options.validate(), "AudioDecodeOptions");
   detail::FormatPtr format = detail::openMediaFile(path);
   const int index = av_find_best_stream(format.get(), AVMEDIA_TYPE_AUDIO, -1, -1, nullptr, 0);
@@ -61,7 +74,11 @@ AudioTrack AudioTrack::decode(const fs::path& path, const AudioDecodeOptions& op
   AVStream* stream = format->streams[index];
   detail::CodecPtr decoder = detail::openDecoder(path, stream, 1);
 
-  AudioTrack track;
+  struct {
+    int sample_rate_hz = 0;
+    int channels = 0;
+  } track;
+  std::int64_t frames_out = 0;  // sample frames handed on so far
   track.sample_rate_hz = options.sample_rate_hz > 0 ? options.sample_rate_hz : decoder->sample_rate;
   if (track.sample_rate_hz <= 0) {
     throw InputError(path.string() + ": the audio stream has no sample rate; it is damaged");
@@ -103,8 +120,10 @@ AudioTrack AudioTrack::decode(const fs::path& path, const AudioDecodeOptions& op
       first = std::min<std::int64_t>(skip_frames, made);
       skip_frames -= first;
     }
-    track.samples.insert(track.samples.end(), buffer.begin() + first * track.channels,
-                         buffer.begin() + static_cast<std::int64_t>(made) * track.channels);
+    if (made > first) {
+      sink.on_samples(buffer.data() + first * track.channels, made - first);
+      frames_out += made - first;
+    }
   };
 
   auto drain = [&]() {
@@ -136,14 +155,26 @@ AudioTrack AudioTrack::decode(const fs::path& path, const AudioDecodeOptions& op
         const std::int64_t offset =
             av_rescale_q_rnd(pts, stream->time_base, AVRational{1, track.sample_rate_hz},
                              static_cast<AVRounding>(AV_ROUND_NEAR_INF | AV_ROUND_PASS_MINMAX));
+        sink.on_format(track.sample_rate_hz, track.channels);
         if (offset > 0) {
-          track.samples.assign(static_cast<std::size_t>(offset) * track.channels, 0.0f);
+          // Silence before a late start, a second at a time.
+          const std::vector<float> silence(
+              static_cast<std::size_t>(track.sample_rate_hz) * track.channels, 0.0f);
+          for (std::int64_t left = offset; left > 0;) {
+            const std::int64_t n = std::min<std::int64_t>(left, track.sample_rate_hz);
+            sink.on_samples(silence.data(), n);
+            frames_out += n;
+            left -= n;
+          }
         } else {
           skip_frames = -offset;
         }
       }
       append(const_cast<const std::uint8_t**>(frame->extended_data), frame->nb_samples);
-      if (total_ms > 0) progress.report(track.durationMs(), total_ms, "audio");
+      if (total_ms > 0) {
+        progress.report((frames_out * 1000 + track.sample_rate_hz / 2) / track.sample_rate_hz,
+                        total_ms, "audio");
+      }
       av_frame_unref(frame);
     }
   };
@@ -175,6 +206,22 @@ AudioTrack AudioTrack::decode(const fs::path& path, const AudioDecodeOptions& op
     throw InputError(path.string() + ": its audio stream holds no decodable sound");
   }
   if (corrupt_packets != nullptr) *corrupt_packets = rejected;
+}
+
+}  // namespace
+
+AudioTrack AudioTrack::decode(const fs::path& path, const AudioDecodeOptions& options,
+                              const Progress& progress, std::int64_t* corrupt_packets) {
+  AudioTrack track;
+  AudioSink sink;
+  sink.on_format = [&](int rate, int channels) {
+    track.sample_rate_hz = rate;
+    track.channels = channels;
+  };
+  sink.on_samples = [&](const float* samples, std::int64_t count) {
+    track.samples.insert(track.samples.end(), samples, samples + count * track.channels);
+  };
+  decodeStream(path, options, progress, corrupt_packets, sink);
   return track;
 }
 
@@ -214,6 +261,41 @@ std::uint16_t getU16(const unsigned char* p) {
   return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
 }
 
+// The 44-byte header of a 16-bit PCM WAV holding `data_bytes` of samples.
+void putWavHeader(std::ostream& out, int channels, int sample_rate_hz, std::uint64_t data_bytes) {
+  out.write("RIFF", 4);
+  putU32(out, static_cast<std::uint32_t>(36 + data_bytes));
+  out.write("WAVEfmt ", 8);
+  putU32(out, 16);
+  putU16(out, 1);  // PCM
+  putU16(out, static_cast<std::uint16_t>(channels));
+  putU32(out, static_cast<std::uint32_t>(sample_rate_hz));
+  putU32(out, static_cast<std::uint32_t>(sample_rate_hz * channels * 2));
+  putU16(out, static_cast<std::uint16_t>(channels * 2));
+  putU16(out, 16);
+  out.write("data", 4);
+  putU32(out, static_cast<std::uint32_t>(data_bytes));
+}
+
+// Samples clamped to -1..1, scaled by 32767 and written as 16-bit little-endian integers.
+void putPcm16(std::ostream& out, const float* samples, std::size_t count) {
+  std::vector<char> bytes(count * 2);
+  for (std::size_t i = 0; i < count; ++i) {
+    const float clamped = std::clamp(samples[i], -1.0f, 1.0f);
+    const auto v = static_cast<std::int16_t>(std::lrint(clamped * 32767.0f));
+    const auto u = static_cast<std::uint16_t>(v);
+    bytes[2 * i] = static_cast<char>(u & 0xff);
+    bytes[2 * i + 1] = static_cast<char>(u >> 8);
+  }
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+void requireWavSize(const fs::path& path, std::uint64_t data_bytes) {
+  if (data_bytes > 0xFFFFFFFFull - 36) {
+    throw InputError(path.string() + ": audio too long for one WAV file (4 GB); cut it shorter");
+  }
+}
+
 }  // namespace
 
 void AudioTrack::writeWav(const fs::path& path) const {
@@ -221,35 +303,74 @@ void AudioTrack::writeWav(const fs::path& path) const {
     throw InputError(path.string() + ": cannot write a WAV of an empty audio track");
   }
   const std::uint64_t data_bytes = samples.size() * 2;
-  if (data_bytes > 0xFFFFFFFFull - 36) {
-    throw InputError(path.string() + ": audio too long for one WAV file (4 GB); cut it shorter");
-  }
+  requireWavSize(path, data_bytes);
   writeFileAtomically(
       path,
       [&](std::ostream& out) {
-        out.write("RIFF", 4);
-        putU32(out, static_cast<std::uint32_t>(36 + data_bytes));
-        out.write("WAVEfmt ", 8);
-        putU32(out, 16);
-        putU16(out, 1);  // PCM
-        putU16(out, static_cast<std::uint16_t>(channels));
-        putU32(out, static_cast<std::uint32_t>(sample_rate_hz));
-        putU32(out, static_cast<std::uint32_t>(sample_rate_hz * channels * 2));
-        putU16(out, static_cast<std::uint16_t>(channels * 2));
-        putU16(out, 16);
-        out.write("data", 4);
-        putU32(out, static_cast<std::uint32_t>(data_bytes));
-        std::vector<char> bytes(samples.size() * 2);
-        for (std::size_t i = 0; i < samples.size(); ++i) {
-          const float clamped = std::clamp(samples[i], -1.0f, 1.0f);
-          const auto v = static_cast<std::int16_t>(std::lrint(clamped * 32767.0f));
-          const auto u = static_cast<std::uint16_t>(v);
-          bytes[2 * i] = static_cast<char>(u & 0xff);
-          bytes[2 * i + 1] = static_cast<char>(u >> 8);
-        }
-        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        putWavHeader(out, channels, sample_rate_hz, data_bytes);
+        putPcm16(out, samples.data(), samples.size());
       },
       true);
+}
+
+std::vector<std::int64_t> AudioTrack::writeWavCuts(const fs::path& path,
+                                                   const std::vector<AudioCut>& cuts,
+                                                   const AudioDecodeOptions& options,
+                                                   const Progress& progress,
+                                                   std::int64_t* corrupt_packets) {
+  for (const AudioCut& c : cuts) {
+    if (c.start_ms < 0 || c.end_ms < c.start_ms) {
+      throw InputError("audio cut " + std::to_string(c.start_ms) + " to " +
+                       std::to_string(c.end_ms) + " ms: needs 0 <= start <= end");
+    }
+  }
+  // One open WAV per cut; its size is known from the cut, so the header goes first.
+  struct Open {
+    std::int64_t first = 0, last = 0;  // sample frames [first, last) of the track
+    std::int64_t written = 0;          // frames written so far
+    std::unique_ptr<AtomicFile> file;
+  };
+  std::vector<Open> open(cuts.size());
+  int rate = 0, channels = 0;
+  std::int64_t position = 0;  // the track's sample frames seen so far
+  AudioSink sink;
+  sink.on_format = [&](int sample_rate_hz, int channel_count) {
+    rate = sample_rate_hz;
+    channels = channel_count;
+    for (std::size_t i = 0; i < cuts.size(); ++i) {
+      open[i].first = sampleAt(cuts[i].start_ms, rate);
+      open[i].last = sampleAt(cuts[i].end_ms, rate);
+      const auto data_bytes = static_cast<std::uint64_t>(open[i].last - open[i].first) *
+                              static_cast<std::uint64_t>(channels) * 2;
+      requireWavSize(cuts[i].wav, data_bytes);
+      open[i].file = std::make_unique<AtomicFile>(cuts[i].wav, true);
+      putWavHeader(open[i].file->stream(), channels, rate, data_bytes);
+    }
+  };
+  sink.on_samples = [&](const float* samples, std::int64_t count) {
+    for (Open& o : open) {
+      const std::int64_t from = std::max(o.first, position);
+      const std::int64_t to = std::min(o.last, position + count);
+      if (from >= to) continue;
+      putPcm16(o.file->stream(), samples + (from - position) * channels,
+               static_cast<std::size_t>((to - from) * channels));
+      o.written += to - from;
+    }
+    position += count;
+  };
+  decodeStream(path, options, progress, corrupt_packets, sink);
+  // Past the end of the track: silence, as cut() gives.
+  std::vector<std::int64_t> frames;
+  for (Open& o : open) {
+    const std::int64_t missing = (o.last - o.first) - o.written;
+    if (missing > 0) {
+      const std::vector<float> silence(static_cast<std::size_t>(missing * channels), 0.0f);
+      putPcm16(o.file->stream(), silence.data(), silence.size());
+    }
+    frames.push_back(o.last - o.first);
+  }
+  for (Open& o : open) o.file->commit();
+  return frames;
 }
 
 AudioTrack AudioTrack::readWav(const fs::path& path) {

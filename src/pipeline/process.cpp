@@ -14,6 +14,7 @@
 #include "ilme/model/clip_csv.hpp"
 #include "ilme/model/csv.hpp"
 #include "ilme/model/track_states.hpp"
+#include "ilme/pipeline/take_stream.hpp"
 #include "ilme/rig/rig_profile.hpp"
 #include "ilme/sensors/head_csv.hpp"
 #include "ilme/sensors/readers.hpp"
@@ -146,6 +147,31 @@ Progress clipProgress(const Progress& outer, const std::string& name) {
   return p;
 }
 
+// An output folder made for one clip, removed again if the clip fails before it holds a file.
+class MadeFolder {
+ public:
+  explicit MadeFolder(const fs::path& dir) : dir_(dir), made_(!fs::exists(dir)) {
+    ensureDirectory(dir);
+  }
+  ~MadeFolder() {
+    if (!made_ || kept_) return;
+    std::error_code ec;
+    fs::remove(dir_ / "takes", ec);  // only when empty
+    fs::remove(dir_, ec);
+  }
+  void keep() { kept_ = true; }
+
+ private:
+  fs::path dir_;
+  bool made_ = false;
+  bool kept_ = false;
+};
+
+// The frame interval of a video, ms (the smoothing margin of AnimateStream needs it).
+double frameIntervalMs(const media::VideoInfo& video) {
+  return video.nominal_fps > 0.0 ? 1000.0 / video.nominal_fps : 1000.0 / 30.0;
+}
+
 ProcessSummary processClip(const Project& project, const ClipJob& job,
                            const markers::Calibration& calibration, const rig::RigProfile& rig,
                            const ProcessOptions& options, const Progress& progress) {
@@ -157,65 +183,114 @@ ProcessSummary processClip(const Project& project, const ClipJob& job,
   const std::string where =
       job.name.empty() ? project.file.string() : project.file.string() + " clip '" + job.name + "'";
 
-  // Markers through the whole video.
-  markers::TrackVideoOptions track;
-  track.threads = options.threads;
-  track.detections = job.detections;
-  throwIfInvalid(applyTrackingSettings(project.tracking, track.tracker), where);
-  markers::CorrectedTrackResult corrected = markers::trackVideoCorrected(
-      sources.video, calibration, track, job.corrections, progress, project.calibration.string());
-  markers::TrackVideoResult& tracked = corrected.tracked;
-  if (sources.corrections) summary.corrections = corrected.corrections;
-  summary.tracking = tracked.summary;
-  progress.checkCancelled();
-
-  // Head rotation, on the video's time base.
-  std::optional<media::AudioTrack> audio;
+  // Head rotation first, on the video's time base: the rig maps each chunk of frames with it. The
+  // audio is decoded whole only to find the sync taps in it; otherwise the takes' audio is
+  // streamed into their files at the end.
+  const bool with_audio = sources.audio.has_value() || job.video.has_audio;
   const fs::path audio_source = sources.audio.value_or(sources.video);
-  if (sources.audio || job.video.has_audio) audio = media::AudioTrack::decode(audio_source);
+  std::optional<media::AudioTrack> audio;
+  if (with_audio && !sources.sensors.empty() && headSyncFor(project.head).taps) {
+    audio = media::AudioTrack::decode(audio_source);
+  }
   std::optional<ProjectHead> head =
       estimateProjectHead(project, sources, calibration, audio ? &*audio : nullptr, progress);
   if (head) {
     summary.head = head->summary;
     summary.sync = head->sync;
   }
+  const Clip* head_clip = head ? &head->head : nullptr;
   progress.checkCancelled();
 
-  // Smooth, normalize to the calibration (the thesis's order), map onto the bones, cut into takes.
-  const FaceAnimation animated = animateTracks(tracked.tracks, calibration, project.filters, rig,
-                                               head ? &head->head : nullptr);
-  summary.smoothing = animated.smoothing;
-  summary.rig = animated.mapped.summary;
-  std::vector<Clip> slices;
-  const animation::AnimationBuild built = buildTakes(animated.mapped.bones, job.cuts.takes,
-                                                     head ? &head->head : nullptr, where, &slices);
+  // Markers through the whole video, and from each tracked frame on, in chunks (take_stream.hpp):
+  // gap filling, smoothing, normalization to the calibration (the thesis's order), the rig, and
+  // the takes' samples. Memory stays flat however long the take is.
+  MadeFolder folder(job.out_dir);
+  markers::TrackVideoOptions track;
+  track.threads = options.threads;
+  track.detections = job.detections;
+  throwIfInvalid(applyTrackingSettings(project.tracking, track.tracker), where);
+  const ChannelLayout layout = tracksLayout(calibration.layout.ids());
+  const std::vector<Take>& takes = job.cuts.takes;
+  summary.animation_file = job.out_dir / (safeFileName(job.stem) + ".ilmeanim");
+  AnimationFileStream animation_out(takes, head_clip, where, summary.animation_file);
+  TracksCsvStream tracks_out(layout, job.out_dir / "tracks.csv");
+  std::vector<MarkerStateCounts> take_counts(takes.size());
+  AnimateStream animate(layout, calibration, project.filters, rig, head_clip,
+                        frameIntervalMs(job.video), [&](const AnimatedChunk& chunk) {
+                          tracks_out.add(chunk.tracks);
+                          for (std::size_t i = 0; i < takes.size(); ++i) {
+                            take_counts[i] += countStates(
+                                chunk.tracks, TimeRange{takes[i].start_ms, takes[i].end_ms});
+                          }
+                          // A per-take curve builder (morph weights from chunk.face) goes in here,
+                          // beside the bones.
+                          animation_out.add(chunk.bones);
+                        });
 
-  // Everything is computed: only now is anything written, each file atomically.
-  ensureDirectory(job.out_dir);
-  writeTracksCsv(tracked.tracks, job.out_dir / "tracks.csv");
-  if (head) sensors::writeHeadCsv(head->head, job.out_dir / "head.csv");
-  for (std::size_t i = 0; i < job.cuts.takes.size(); ++i) {
-    const Take& take = job.cuts.takes[i];
-    TakeResult result;
-    result.name = take.name;
-    result.start_ms = take.start_ms;
-    result.end_ms = take.end_ms;
-    result.samples = static_cast<std::int64_t>(slices[i].size());
-    const MarkerStateCounts counts =
-        countStates(tracked.tracks, TimeRange{take.start_ms, take.end_ms});
-    result.markers_lost = counts.lost;
-    result.markers_filled = counts.interpolated;
+  if (job.corrections.empty()) {
+    GapFillStream gaps(layout, track.gaps, [&](Frame&& frame) { animate.push(std::move(frame)); });
+    track.on_frame = [&](Frame&& frame) { gaps.push(std::move(frame)); };
+    markers::TrackVideoResult tracked = markers::trackVideo(sources.video, calibration, track,
+                                                            progress, project.calibration.string());
+    gaps.finish();
+    tracked.gaps = gaps.summary();
+    for (std::size_t i = 0; i < tracked.summary.markers.size(); ++i) {
+      tracked.summary.markers[i].interpolated = tracked.gaps.filled[i];
+    }
+    summary.tracking = tracked.summary;
+  } else {
+    // Corrections re-track forward and backward from each corrected frame: this clip's tracks are
+    // held whole, then go through the same chunks.
+    markers::CorrectedTrackResult corrected = markers::trackVideoCorrected(
+        sources.video, calibration, track, job.corrections, progress, project.calibration.string());
+    if (sources.corrections) summary.corrections = corrected.corrections;
+    summary.tracking = corrected.tracked.summary;
+    for (const Frame& frame : corrected.tracked.tracks.frames()) animate.push(frame);
+  }
+  animate.finish();
+  summary.smoothing = animate.smoothing();
+  summary.rig = animate.rigSummary();
+  progress.checkCancelled();
+
+  // Everything is computed: the takes' audio streamed into its files, then the animation, the
+  // tracks and the head, each file atomically.
+  std::vector<std::int64_t> audio_frames(takes.size(), 0);
+  std::vector<fs::path> wavs(takes.size());
+  if (with_audio && !takes.empty()) {
+    ensureDirectory(job.out_dir / "takes");
+    std::vector<media::AudioCut> cuts;
+    for (std::size_t i = 0; i < takes.size(); ++i) {
+      wavs[i] = job.out_dir / "takes" / (safeFileName(takes[i].name) + ".wav");
+      cuts.push_back({takes[i].start_ms, takes[i].end_ms, wavs[i]});
+    }
     if (audio) {
-      ensureDirectory(job.out_dir / "takes");
-      const media::AudioTrack cut = audio->cut(take.start_ms, take.end_ms);
-      result.audio = job.out_dir / "takes" / (safeFileName(take.name) + ".wav");
-      result.audio_frames = cut.frameCount();
-      cut.writeWav(result.audio);
+      for (std::size_t i = 0; i < takes.size(); ++i) {
+        const media::AudioTrack cut = audio->cut(takes[i].start_ms, takes[i].end_ms);
+        audio_frames[i] = cut.frameCount();
+        cut.writeWav(wavs[i]);
+      }
+    } else {
+      audio_frames = media::AudioTrack::writeWavCuts(audio_source, cuts);
+    }
+  }
+  animation_out.finish();
+  tracks_out.commit();
+  if (head) sensors::writeHeadCsv(head->head, job.out_dir / "head.csv");
+  folder.keep();
+  for (std::size_t i = 0; i < takes.size(); ++i) {
+    TakeResult result;
+    result.name = takes[i].name;
+    result.start_ms = takes[i].start_ms;
+    result.end_ms = takes[i].end_ms;
+    result.samples = animation_out.samples(i);
+    result.markers_lost = take_counts[i].lost;
+    result.markers_filled = take_counts[i].interpolated;
+    if (with_audio) {
+      result.audio = wavs[i];
+      result.audio_frames = audio_frames[i];
     }
     summary.takes.push_back(std::move(result));
   }
-  summary.animation_file = job.out_dir / (safeFileName(job.stem) + ".ilmeanim");
-  animation::writeAnimationFile(built.animation, summary.animation_file);
 
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

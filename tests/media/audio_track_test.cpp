@@ -160,3 +160,51 @@ TEST_CASE("audio errors name the file and the problem") {
   writeText(dir / "text.wav", "hello");
   CHECK_THROWS_WITH(AudioTrack::readWav(dir / "text.wav"), Catch::Contains("not a WAV"));
 }
+
+TEST_CASE("audio cuts streamed into their files equal whole-track cuts byte for byte") {
+  TempDir dir;
+  // Late start (silence first), two channels resampled and mixed, cuts inside, overlapping, at
+  // the very start, and past the end of the track (silence).
+  const fs::path clip = makePcmClip(dir.path(), 8000, 24000, 2, "-itsoffset 0.25");
+  const std::vector<std::pair<std::int64_t, std::int64_t>> spans = {
+      {0, 400}, {120, 1337}, {1000, 2000}, {2900, 3600}, {5000, 5010}, {700, 700}};
+  for (int rate : {0, 48000}) {
+    INFO("rate " << rate);
+    AudioDecodeOptions options;
+    options.sample_rate_hz = rate;
+    const AudioTrack whole = AudioTrack::decode(clip, options);
+    std::vector<media::AudioCut> cuts;
+    for (std::size_t i = 0; i < spans.size(); ++i) {
+      cuts.push_back(
+          {spans[i].first, spans[i].second, dir / ("streamed" + std::to_string(i) + ".wav")});
+    }
+    const std::vector<std::int64_t> frames = AudioTrack::writeWavCuts(clip, cuts, options);
+    REQUIRE(frames.size() == spans.size());
+    for (std::size_t i = 0; i < spans.size(); ++i) {
+      INFO("cut " << spans[i].first << " to " << spans[i].second);
+      const AudioTrack cut = whole.cut(spans[i].first, spans[i].second);
+      const fs::path expected = dir / ("whole" + std::to_string(i) + ".wav");
+      cut.writeWav(expected);
+      CHECK(frames[i] == cut.frameCount());
+      CHECK(readText(cuts[i].wav) == readText(expected));
+    }
+  }
+}
+
+TEST_CASE("streamed audio cuts refuse a bad cut and a file without sound, writing nothing") {
+  TempDir dir;
+  const fs::path clip = makePcmClip(dir.path(), 8000, 8000);
+  CHECK_THROWS_AS(AudioTrack::writeWavCuts(clip, {{500, 100, dir / "bad.wav"}}), InputError);
+  CHECK_FALSE(fs::exists(dir / "bad.wav"));
+  const fs::path silent = dir / "silent.mp4";
+  REQUIRE(runQuiet("ffmpeg -nostdin -v error -y -f lavfi -i color=black:size=64x48:rate=10 -t 1 "
+                   "-c:v libx264 " +
+                   quoted(silent)) == 0);
+  try {
+    AudioTrack::writeWavCuts(silent, {{0, 100, dir / "none.wav"}});
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("silent.mp4") && Catch::Contains("no audio stream"));
+  }
+  CHECK_FALSE(fs::exists(dir / "none.wav"));
+}

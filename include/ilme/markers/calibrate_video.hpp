@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -61,6 +62,10 @@ struct TrackVideoOptions {
   // Default on; off = every frame in full, on `threads` workers (detectVideo).
   bool windowed = true;
   int full_frame_every = 30;
+  // Streaming (ilme process on long takes): when set, each tracked frame (the tracks clip's
+  // channels, confidence filled in) goes to on_frame as it is made, TrackVideoResult::tracks stays
+  // empty and gaps are not filled (the caller fills them, pipeline/take_stream.hpp).
+  std::function<void(Frame&&)> on_frame;
 };
 
 struct TrackVideoResult {

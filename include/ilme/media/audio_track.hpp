@@ -23,6 +23,13 @@ struct AudioDecodeOptions {
   Status validate() const;
 };
 
+// One cut of a recording's audio for AudioTrack::writeWavCuts.
+struct AudioCut {
+  std::int64_t start_ms = 0;  // as AudioTrack::cut's [start_ms, end_ms)
+  std::int64_t end_ms = 0;
+  std::filesystem::path wav;  // where the cut goes
+};
+
 struct AudioTrack {
   int sample_rate_hz = 0;
   int channels = 0;
@@ -46,6 +53,17 @@ struct AudioTrack {
 
   // Writes a 16-bit PCM WAV (RIFF) atomically; samples are clamped to -1..1 and scaled by 32767.
   void writeWav(const std::filesystem::path& path) const;
+
+  // Long recordings: decodes the best audio stream of `path` as decode() does and writes each cut
+  // as decode(path).cut(start_ms, end_ms).writeWav(wav) would, byte for byte, without holding the
+  // track: the samples go to the cuts' files as they are decoded (memory stays flat however long
+  // the recording is). Each file is atomic and appears only when every cut is whole. Returns each
+  // cut's sample frames. Throws as decode() and cut() do.
+  static std::vector<std::int64_t> writeWavCuts(const std::filesystem::path& path,
+                                                const std::vector<AudioCut>& cuts,
+                                                const AudioDecodeOptions& options = {},
+                                                const Progress& progress = {},
+                                                std::int64_t* corrupt_packets = nullptr);
 
   // Reads a PCM WAV (16-bit integer or 32-bit float; 16-bit values divided by 32768). Throws
   // InputError naming the file when it is not such a WAV.
