@@ -27,6 +27,7 @@ ilme_fuzz_target(rig_profile DEPS ilme_rig ilme_markers)
 ilme_fuzz_target(animation_file DEPS ilme_animation)
 ilme_fuzz_target(runtime_animation DEPS ilme_runtime)
 ilme_fuzz_target(video_probe DEPS ilme_media)
+ilme_fuzz_target(character DEPS ilme_character)
 
 get_property(ilme_fuzz_targets GLOBAL PROPERTY ILME_FUZZ_TARGETS)
 add_custom_target(ilme_fuzz DEPENDS ${ilme_fuzz_targets} ilme_assets)

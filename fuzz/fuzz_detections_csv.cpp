@@ -1,9 +1,10 @@
-// The detections CSV written by `ilme detect` (docs/formats.md, "Detections CSV").
+// The detections CSV written by `ilme detect` (docs/formats.md, "Detections CSV"), from memory.
 #include "fuzz_support.hpp"
 #include "ilme/markers/detections_csv.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto path = ilme::fuzz::writeFile("detections.csv", data, size);
-  ilme::fuzz::expectInputErrorOnly([&] { ilme::markers::readDetectionsCsv(path); });
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  ilme::fuzz::expectInputErrorOnly(
+      [&] { ilme::markers::parseDetectionsCsv(text, "detections.csv"); });
   return 0;
 }

@@ -1,10 +1,11 @@
-// The project file (docs/formats.md, "Project file"): JSON whose paths are resolved against the
-// project's folder.
+// The project file (docs/formats.md, "Project"), from memory: its paths resolve against the
+// folder of the name it is given.
 #include "fuzz_support.hpp"
 #include "ilme/pipeline/project.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto path = ilme::fuzz::writeFile("shoot.json", data, size);
-  ilme::fuzz::expectInputErrorOnly([&] { ilme::pipeline::loadProject(path); });
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  ilme::fuzz::expectInputErrorOnly(
+      [&] { ilme::pipeline::parseProject(text, ilme::fuzz::scratch() / "shoot.json"); });
   return 0;
 }

@@ -6,6 +6,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto path = ilme::fuzz::writeFile("sensors.csv", data, size);
   ilme::fuzz::expectInputErrorOnly([&] { ilme::sensors::readSensors({path}, {}); });
-  ilme::fuzz::expectInputErrorOnly([&] { ilme::sensors::readGenericCsv(path, {}); });
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  ilme::fuzz::expectInputErrorOnly(
+      [&] { ilme::sensors::parseGenericCsv(text, "sensors.csv", {}); });
   return 0;
 }

@@ -94,7 +94,14 @@ for t in "${targets[@]}"; do
   [ -d "$regressions" ] && inputs+=("$regressions")
   log="$work/logs/$t.log"
   mkdir -p "$(dirname "$log")"
-  options=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=262144
+  # Text formats: inputs up to 16 KiB hold every structure a reader walks (many rows, long lines,
+  # deep JSON) at 10-30 times the executions per second of 256 KiB ones; containers need more.
+  case "$t" in
+    gpmf | video_probe | sensor_zip | sensor_folder | character | animation_file | runtime_animation)
+      max_len=262144 ;;
+    *) max_len=16384 ;;
+  esac
+  options=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len="$max_len"
            -print_final_stats=1 -artifact_prefix="$artifacts/" -close_fd_mask=1)
   [ -f "$root/fuzz/dictionaries/$t.dict" ] && options+=(-dict="$root/fuzz/dictionaries/$t.dict")
   started=$(date +%s)

@@ -57,9 +57,10 @@ const Correction* Corrections::find(std::int64_t frame, const std::string& marke
   return nullptr;
 }
 
-Corrections readCorrectionsCsv(const std::filesystem::path& path, const MarkerLayout& layout,
-                               std::int64_t frame_count) {
-  CsvReader csv(path);
+namespace {
+
+Corrections readCorrectionsFrom(CsvReader& csv, const MarkerLayout& layout,
+                                std::int64_t frame_count) {
   const std::size_t frame_col = csv.requireColumn("frame");
   const std::size_t marker_col = csv.requireColumn("marker");
   const std::size_t x_col = csv.requireColumn("x");
@@ -103,6 +104,20 @@ Corrections readCorrectionsCsv(const std::filesystem::path& path, const MarkerLa
     corrections.set(c);
   }
   return corrections;
+}
+
+}  // namespace
+
+Corrections readCorrectionsCsv(const std::filesystem::path& path, const MarkerLayout& layout,
+                               std::int64_t frame_count) {
+  CsvReader csv(path);
+  return readCorrectionsFrom(csv, layout, frame_count);
+}
+
+Corrections parseCorrectionsCsv(const std::string& text, const std::string& name,
+                                const MarkerLayout& layout, std::int64_t frame_count) {
+  CsvReader csv(name, text);
+  return readCorrectionsFrom(csv, layout, frame_count);
 }
 
 void writeCorrectionsCsv(const Corrections& corrections, const std::filesystem::path& path) {

@@ -51,7 +51,14 @@ void DetectionsCsvWriter::write(const FrameCandidates& frame) {
 
 void DetectionsCsvWriter::commit() { file_.commit(); }
 
-DetectionsCsvReader::DetectionsCsvReader(const fs::path& path) : csv_(path) {
+DetectionsCsvReader::DetectionsCsvReader(const fs::path& path) : csv_(path) { findColumns(); }
+
+DetectionsCsvReader::DetectionsCsvReader(const std::string& text, const std::string& name)
+    : csv_(name, text) {
+  findColumns();
+}
+
+void DetectionsCsvReader::findColumns() {
   const auto& columns = detectionsCsvColumns();
   for (std::size_t i = 0; i < columns.size(); ++i) col_[i] = csv_.requireColumn(columns[i]);
 }
@@ -119,6 +126,13 @@ std::optional<FrameCandidates> DetectionsCsvReader::next() {
 
 std::vector<FrameCandidates> readDetectionsCsv(const fs::path& path) {
   DetectionsCsvReader reader(path);
+  std::vector<FrameCandidates> frames;
+  while (auto frame = reader.next()) frames.push_back(std::move(*frame));
+  return frames;
+}
+
+std::vector<FrameCandidates> parseDetectionsCsv(const std::string& text, const std::string& name) {
+  DetectionsCsvReader reader(text, name);
   std::vector<FrameCandidates> frames;
   while (auto frame = reader.next()) frames.push_back(std::move(*frame));
   return frames;

@@ -1,8 +1,12 @@
 #include "ffmpeg_util.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <mutex>
+#include <new>
 #include <system_error>
 
 #include "ilme/model/status.hpp"
@@ -27,7 +31,60 @@ void quietFfmpegLog() {
   std::call_once(once, [] { av_log_set_level(AV_LOG_QUIET); });
 }
 
-void FormatCloser::operator()(AVFormatContext* context) const { avformat_close_input(&context); }
+namespace {
+
+// The bytes behind a context opened by openMediaMemory, and where FFmpeg reads in them.
+struct MemoryInput {
+  std::shared_ptr<const std::string> bytes;
+  std::int64_t position = 0;
+
+  std::int64_t size() const { return static_cast<std::int64_t>(bytes->size()); }
+  static int read(void* opaque, std::uint8_t* buffer, int capacity) {
+    auto* in = static_cast<MemoryInput*>(opaque);
+    const std::int64_t n = std::min<std::int64_t>(capacity, in->size() - in->position);
+    if (n <= 0) return AVERROR_EOF;
+    std::memcpy(buffer, in->bytes->data() + in->position, static_cast<std::size_t>(n));
+    in->position += n;
+    return static_cast<int>(n);
+  }
+  static std::int64_t seek(void* opaque, std::int64_t offset, int whence) {
+    auto* in = static_cast<MemoryInput*>(opaque);
+    if (whence & AVSEEK_SIZE) return in->size();
+    std::int64_t to = offset;
+    switch (whence & ~AVSEEK_FORCE) {
+      case SEEK_SET:
+        break;
+      case SEEK_CUR:
+        to = in->position + offset;
+        break;
+      case SEEK_END:
+        to = in->size() + offset;
+        break;
+      default:
+        return AVERROR(EINVAL);
+    }
+    if (to < 0 || to > in->size()) return AVERROR(EINVAL);
+    in->position = to;
+    return to;
+  }
+};
+
+void freeCustomIo(AVIOContext* io) {
+  if (io == nullptr) return;
+  delete static_cast<MemoryInput*>(io->opaque);
+  av_freep(&io->buffer);
+  avio_context_free(&io);
+}
+
+}  // namespace
+
+void FormatCloser::operator()(AVFormatContext* context) const {
+  // Custom I/O (openMediaMemory) is the caller's to free; avformat_close_input leaves it.
+  AVIOContext* custom =
+      context != nullptr && (context->flags & AVFMT_FLAG_CUSTOM_IO) ? context->pb : nullptr;
+  avformat_close_input(&context);
+  freeCustomIo(custom);
+}
 void CodecCloser::operator()(AVCodecContext* context) const { avcodec_free_context(&context); }
 
 namespace {
@@ -79,6 +136,50 @@ FormatPtr openMediaFile(const fs::path& path) {
                        "writing it. Copy the file again, or repair it with a tool such as "
                        "untrunc");
     }
+    throw InputError(name + ": not a video file FFmpeg can read (" + errorText(opened) +
+                     "); give an MP4, MOV or MKV video");
+  }
+  FormatPtr format(raw);
+  const int found = avformat_find_stream_info(format.get(), nullptr);
+  if (found < 0) {
+    throw InputError(name + ": cannot read the streams of this file (" + errorText(found) +
+                     "); it may be damaged, copy it again");
+  }
+  return format;
+}
+
+FormatPtr openMediaMemory(std::shared_ptr<const std::string> bytes, const std::string& name) {
+  quietFfmpegLog();
+  if (bytes->empty()) {
+    throw InputError(name +
+                     ": the file is empty (0 bytes); the copy from the phone probably failed, "
+                     "copy it again");
+  }
+  constexpr int kBufferSize = 32768;
+  auto* buffer = static_cast<std::uint8_t*>(av_malloc(kBufferSize));
+  if (buffer == nullptr) throw std::bad_alloc();
+  auto* input = new MemoryInput{std::move(bytes), 0};
+  AVIOContext* io = avio_alloc_context(buffer, kBufferSize, 0, input, &MemoryInput::read, nullptr,
+                                       &MemoryInput::seek);
+  if (io == nullptr) {
+    delete input;
+    av_free(buffer);
+    throw std::bad_alloc();
+  }
+  AVFormatContext* raw = avformat_alloc_context();
+  if (raw == nullptr) {
+    freeCustomIo(io);
+    throw std::bad_alloc();
+  }
+  raw->pb = io;
+  raw->flags |= AVFMT_FLAG_CUSTOM_IO;
+  AVDictionary* options = nullptr;
+  av_dict_set(&options, "protocol_whitelist", "none", 0);
+  const int opened = avformat_open_input(&raw, name.c_str(), nullptr, &options);
+  av_dict_free(&options);
+  if (opened < 0) {
+    // avformat_open_input freed the context on failure, not the custom I/O.
+    freeCustomIo(io);
     throw InputError(name + ": not a video file FFmpeg can read (" + errorText(opened) +
                      "); give an MP4, MOV or MKV video");
   }

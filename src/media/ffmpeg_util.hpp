@@ -31,6 +31,9 @@ using CodecPtr = std::unique_ptr<AVCodecContext, CodecCloser>;
 // Opens and probes `path`. Throws InputError for a missing or empty file, a file FFmpeg cannot
 // read, or an MP4/MOV whose index (moov atom) is missing because the recording was cut short.
 FormatPtr openMediaFile(const std::filesystem::path& path);
+// Opens and probes a file held in memory through FFmpeg's custom I/O (no protocol, so a container
+// cannot make FFmpeg open anything else); `name` stands for the file in messages.
+FormatPtr openMediaMemory(std::shared_ptr<const std::string> bytes, const std::string& name);
 
 // Opens a decoder for `stream`; throws InputError naming the file when there is none.
 CodecPtr openDecoder(const std::filesystem::path& path, const AVStream* stream, int threads);

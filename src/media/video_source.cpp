@@ -108,6 +108,7 @@ bool hasPlainLumaPlane(AVPixelFormat format) {
 
 struct VideoSource::Impl {
   fs::path path;
+  std::shared_ptr<const std::string> bytes;  // a video held in memory, else null (the file)
   VideoSourceOptions options;
   VideoInfo info;
   DecodeSummary summary;
@@ -151,8 +152,12 @@ struct VideoSource::Impl {
                             static_cast<AVRounding>(AV_ROUND_NEAR_INF | AV_ROUND_PASS_MINMAX));
   }
 
+  FormatPtr openFormat() const {
+    return bytes ? detail::openMediaMemory(bytes, path.string()) : detail::openMediaFile(path);
+  }
+
   void open() {
-    format = detail::openMediaFile(path);
+    format = openFormat();
     const std::string name = path.string();
     stream_index = av_find_best_stream(format.get(), AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
     if (stream_index < 0) {
@@ -338,7 +343,7 @@ struct VideoSource::Impl {
   void buildTable() {
     if (table_built) return;
     table_built = true;
-    FormatPtr scan = detail::openMediaFile(path);
+    FormatPtr scan = openFormat();
     for (unsigned i = 0; i < scan->nb_streams; ++i) {
       if (static_cast<int>(i) != stream_index) scan->streams[i]->discard = AVDISCARD_ALL;
     }
@@ -374,7 +379,7 @@ struct VideoSource::Impl {
         av_seek_frame(format.get(), stream_index, target_pts, AVSEEK_FLAG_BACKWARD) < 0) {
       // Back to the very start: reopening is the one way every demuxer supports.
       decoder.reset();
-      format = detail::openMediaFile(path);
+      format = openFormat();
       for (unsigned i = 0; i < format->nb_streams; ++i) {
         if (static_cast<int>(i) != stream_index) format->streams[i]->discard = AVDISCARD_ALL;
       }
@@ -458,6 +463,19 @@ VideoSource::VideoSource(const fs::path& path, VideoSourceOptions options)
                      std::to_string(options.decoder_threads) + ": must be 0 (auto) to 64");
   }
   impl_->path = path;
+  impl_->options = options;
+  impl_->open();
+}
+
+VideoSource::VideoSource(std::shared_ptr<const std::string> bytes, const std::string& name,
+                         VideoSourceOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  if (options.decoder_threads < 0 || options.decoder_threads > 64) {
+    throw InputError("VideoSourceOptions.decoder_threads = " +
+                     std::to_string(options.decoder_threads) + ": must be 0 (auto) to 64");
+  }
+  impl_->path = name;
+  impl_->bytes = std::move(bytes);
   impl_->options = options;
   impl_->open();
 }

@@ -78,8 +78,10 @@ void writeTracksCsv(const Clip& tracks, const fs::path& path) {
   });
 }
 
-Clip readTracksCsv(const fs::path& path) {
-  CsvReader csv(path);
+namespace {
+
+Clip readTracksFrom(CsvReader& csv) {
+  const fs::path& path = csv.path();
   // Columns by name: the seven of the format, in any order, and optionally `confidence`; other
   // columns (a later version's) are ignored.
   std::array<std::size_t, 7> col{};
@@ -187,6 +189,18 @@ Clip readTracksCsv(const fs::path& path) {
   return clip;
 }
 
+}  // namespace
+
+Clip readTracksCsv(const fs::path& path) {
+  CsvReader csv(path);
+  return readTracksFrom(csv);
+}
+
+Clip parseTracksCsv(const std::string& text, const std::string& name) {
+  CsvReader csv(name, text);
+  return readTracksFrom(csv);
+}
+
 void writeWideCsv(const Clip& clip, const fs::path& path) {
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "time_ms";
@@ -203,8 +217,10 @@ void writeWideCsv(const Clip& clip, const fs::path& path) {
   });
 }
 
-Clip readWideCsv(const fs::path& path) {
-  CsvReader csv(path);
+namespace {
+
+Clip readWideFrom(CsvReader& csv) {
+  const fs::path& path = csv.path();
   const auto& header = csv.header();
   if (header.empty() || header[0] != "time_ms") {
     throw InputError(path.string() + ": the first column must be 'time_ms'");
@@ -228,6 +244,18 @@ Clip readWideCsv(const fs::path& path) {
     clip.append(std::move(frame));
   }
   return clip;
+}
+
+}  // namespace
+
+Clip readWideCsv(const fs::path& path) {
+  CsvReader csv(path);
+  return readWideFrom(csv);
+}
+
+Clip parseWideCsv(const std::string& text, const std::string& name) {
+  CsvReader csv(name, text);
+  return readWideFrom(csv);
 }
 
 }  // namespace ilme

@@ -234,12 +234,28 @@ std::string_view headModeName(const std::optional<sensors::HeadMode>& mode) {
   return mode ? sensors::toString(*mode) : std::string_view("auto");
 }
 
+namespace {
+
+Project parseProjectJson(const QByteArray& text, const fs::path& path);
+
+}  // namespace
+
 Project loadProject(const fs::path& path) {
   QFile file(QString::fromStdString(path.string()));
   if (!file.exists()) throw InputError(path.string() + ": no such project file; check the path");
   if (!file.open(QIODevice::ReadOnly)) throw InputError(path.string() + ": cannot be read");
+  return parseProjectJson(file.readAll(), path);
+}
+
+Project parseProject(const std::string& text, const fs::path& path) {
+  return parseProjectJson(QByteArray(text.data(), static_cast<qsizetype>(text.size())), path);
+}
+
+namespace {
+
+Project parseProjectJson(const QByteArray& text, const fs::path& path) {
   QJsonParseError error;
-  const QJsonDocument doc = QJsonDocument::fromJson(file.readAll(), &error);
+  const QJsonDocument doc = QJsonDocument::fromJson(text, &error);
   if (doc.isNull() || !doc.isObject()) {
     throw InputError(path.string() + ": not valid JSON (" + error.errorString().toStdString() +
                      " at byte " + std::to_string(error.offset) + ")");
@@ -345,6 +361,8 @@ Project loadProject(const fs::path& path) {
   }
   return project;
 }
+
+}  // namespace
 
 bool isInsideFolder(const fs::path& path, const fs::path& folder) {
   std::error_code ec;

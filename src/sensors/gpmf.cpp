@@ -22,11 +22,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
 #include <map>
+#include <new>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,6 +36,7 @@
 extern "C" {
 #include <libavformat/avformat.h>
 #include <libavutil/avutil.h>
+#include <libavutil/log.h>
 }
 
 #include "ilme/model/csv.hpp"
@@ -252,7 +255,10 @@ void parsePayload(const std::uint8_t* p, std::size_t n, double t0_s, double dur_
           orin.assign(reinterpret_cast<const char*>(f.data), f.size());
           orin.erase(std::find(orin.begin(), orin.end(), '\0'), orin.end());
         } else if (key == "STMP" && isNumber(f.type) && f.size() >= typeSize(f.type)) {
-          stmp = static_cast<std::int64_t>(readNumber(f.data, f.type));
+          // Microseconds since the camera started: a value no int64 holds is damage, ignored (the
+          // payload's own time stands).
+          const double us = readNumber(f.data, f.type);
+          if (std::isfinite(us) && std::abs(us) < 9.0e18) stmp = static_cast<std::int64_t>(us);
         } else if (std::find(std::begin(kSampleKeys), std::end(kSampleKeys), key) !=
                    std::end(kSampleKeys)) {
           readStream(f, key, scal, orin, stmp, t0_s, dur_s, out.streams[key]);
@@ -511,21 +517,10 @@ SensorStream magnetometer(const StreamData& s, const std::vector<double>& t_s,
 
 }  // namespace
 
-ImuRecording readGpmf(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  AVFormatContext* fmt = nullptr;
-  // Local files only, as media::VideoSource opens them (src/media/ffmpeg_util.cpp).
-  std::error_code ec;
-  const std::string url = "file:" + std::filesystem::absolute(path, ec).string();
-  AVDictionary* options = nullptr;
-  av_dict_set(&options, "protocol_whitelist", "file", 0);
-  const int opened = avformat_open_input(&fmt, url.c_str(), nullptr, &options);
-  av_dict_free(&options);
-  if (opened < 0) throw InputError(name + ": cannot open as a video file");
-  struct Closer {
-    AVFormatContext** f;
-    ~Closer() { avformat_close_input(f); }
-  } closer{&fmt};
+namespace {
+
+// The telemetry track's payloads of an opened container.
+ImuRecording readGpmfFrom(AVFormatContext* fmt, const std::string& name) {
   if (avformat_find_stream_info(fmt, nullptr) < 0) {
     throw InputError(name + ": cannot read the video's streams");
   }
@@ -563,6 +558,98 @@ ImuRecording readGpmf(const std::filesystem::path& path) {
   }
   av_packet_free(&pkt);
   return readGpmfPayloads(payloads, name);
+}
+
+// An MP4 held in memory, read through FFmpeg's custom I/O.
+struct MemoryInput {
+  const std::uint8_t* data = nullptr;
+  std::int64_t size = 0;
+  std::int64_t position = 0;
+
+  static int read(void* opaque, std::uint8_t* buffer, int capacity) {
+    auto* in = static_cast<MemoryInput*>(opaque);
+    const std::int64_t n = std::min<std::int64_t>(capacity, in->size - in->position);
+    if (n <= 0) return AVERROR_EOF;
+    std::memcpy(buffer, in->data + in->position, static_cast<std::size_t>(n));
+    in->position += n;
+    return static_cast<int>(n);
+  }
+  static std::int64_t seek(void* opaque, std::int64_t offset, int whence) {
+    auto* in = static_cast<MemoryInput*>(opaque);
+    if (whence & AVSEEK_SIZE) return in->size;
+    std::int64_t to = offset;
+    switch (whence & ~AVSEEK_FORCE) {
+      case SEEK_SET:
+        break;
+      case SEEK_CUR:
+        to = in->position + offset;
+        break;
+      case SEEK_END:
+        to = in->size + offset;
+        break;
+      default:
+        return AVERROR(EINVAL);
+    }
+    if (to < 0 || to > in->size) return AVERROR(EINVAL);
+    in->position = to;
+    return to;
+  }
+};
+
+}  // namespace
+
+ImuRecording readGpmf(const std::filesystem::path& path) {
+  av_log_set_level(AV_LOG_QUIET);
+  const std::string name = path.string();
+  AVFormatContext* fmt = nullptr;
+  // Local files only, as media::VideoSource opens them (src/media/ffmpeg_util.cpp).
+  std::error_code ec;
+  const std::string url = "file:" + std::filesystem::absolute(path, ec).string();
+  AVDictionary* options = nullptr;
+  av_dict_set(&options, "protocol_whitelist", "file", 0);
+  const int opened = avformat_open_input(&fmt, url.c_str(), nullptr, &options);
+  av_dict_free(&options);
+  if (opened < 0) throw InputError(name + ": cannot open as a video file");
+  struct Closer {
+    AVFormatContext** f;
+    ~Closer() { avformat_close_input(f); }
+  } closer{&fmt};
+  return readGpmfFrom(fmt, name);
+}
+
+ImuRecording parseGpmf(const std::string& bytes, const std::string& name) {
+  av_log_set_level(AV_LOG_QUIET);  // stages never print (as media::VideoSource keeps FFmpeg quiet)
+  MemoryInput input{reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                    static_cast<std::int64_t>(bytes.size()), 0};
+  constexpr int kBufferSize = 4096;
+  auto* buffer = static_cast<std::uint8_t*>(av_malloc(kBufferSize));
+  if (buffer == nullptr) throw std::bad_alloc();
+  AVIOContext* io = avio_alloc_context(buffer, kBufferSize, 0, &input, &MemoryInput::read, nullptr,
+                                       &MemoryInput::seek);
+  if (io == nullptr) {
+    av_free(buffer);
+    throw std::bad_alloc();
+  }
+  AVFormatContext* fmt = avformat_alloc_context();
+  struct Closer {
+    AVFormatContext** f;
+    AVIOContext** io;
+    ~Closer() {
+      avformat_close_input(f);  // frees the context but not custom I/O
+      if (*io) av_freep(&(*io)->buffer);
+      avio_context_free(io);
+    }
+  } closer{&fmt, &io};
+  if (fmt == nullptr) throw std::bad_alloc();
+  fmt->pb = io;
+  fmt->flags |= AVFMT_FLAG_CUSTOM_IO;
+  // No protocol at all: the bytes are all there is (a container cannot name other files).
+  AVDictionary* options = nullptr;
+  av_dict_set(&options, "protocol_whitelist", "none", 0);
+  const int opened = avformat_open_input(&fmt, name.c_str(), nullptr, &options);
+  av_dict_free(&options);
+  if (opened < 0) throw InputError(name + ": cannot open as a video file");
+  return readGpmfFrom(fmt, name);
 }
 
 ImuRecording readGpmfPayloads(const std::vector<GpmfPayload>& payloads, const std::string& name) {

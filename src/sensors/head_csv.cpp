@@ -30,8 +30,10 @@ void writeHeadCsv(const Clip& head, const std::filesystem::path& path) {
   });
 }
 
-Clip readHeadCsv(const std::filesystem::path& path) {
-  CsvReader csv(path);
+namespace {
+
+Clip readHeadFrom(CsvReader& csv) {
+  const std::filesystem::path& path = csv.path();
   csv.requireHeader(kHeader);
   Clip head(headLayout());
   while (csv.next()) {
@@ -51,6 +53,18 @@ Clip readHeadCsv(const std::filesystem::path& path) {
   }
   if (head.empty()) throw InputError(path.string() + ": no rows after the header");
   return head;
+}
+
+}  // namespace
+
+Clip readHeadCsv(const std::filesystem::path& path) {
+  CsvReader csv(path);
+  return readHeadFrom(csv);
+}
+
+Clip parseHeadCsv(const std::string& text, const std::string& name) {
+  CsvReader csv(name, text);
+  return readHeadFrom(csv);
 }
 
 }  // namespace ilme::sensors

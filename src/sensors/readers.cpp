@@ -802,6 +802,13 @@ ImuRecording readGenericCsv(const fs::path& path, const GenericCsvOptions& optio
   return readGenericCsvFrom(csv, options);
 }
 
+ImuRecording parseGenericCsv(const std::string& text, const std::string& name,
+                             const GenericCsvOptions& options) {
+  throwIfInvalid(options.validate(), name);
+  CsvReader csv(name, text);
+  return readGenericCsvFrom(csv, options);
+}
+
 ImuRecording readSensors(const std::vector<fs::path>& paths, const ReadOptions& options) {
   throwIfInvalid(options.validate(), "sensor read options");
   if (paths.empty()) throw InputError("no sensor file given");

@@ -55,6 +55,9 @@ class Corrections {
 // or at/after `frame_count` (when frame_count > 0), and a second row for the same frame and marker.
 Corrections readCorrectionsCsv(const std::filesystem::path& path, const MarkerLayout& layout,
                                std::int64_t frame_count = 0);
+// The same from the file's text in memory; `name` stands for the file in messages.
+Corrections parseCorrectionsCsv(const std::string& text, const std::string& name,
+                                const MarkerLayout& layout, std::int64_t frame_count);
 // Writes the corrections atomically in that format.
 void writeCorrectionsCsv(const Corrections& corrections, const std::filesystem::path& path);
 

@@ -47,10 +47,13 @@ class DetectionsCsvWriter {
 class DetectionsCsvReader {
  public:
   explicit DetectionsCsvReader(const std::filesystem::path& path);
+  // The same over the file's text in memory; `name` stands for the file in messages.
+  DetectionsCsvReader(const std::string& text, const std::string& name);
   // The next frame with all its candidates, or nullopt at the end.
   std::optional<FrameCandidates> next();
 
  private:
+  void findColumns();
   bool readRow();  // into pending_; false at the end
   CsvReader csv_;
   std::size_t col_[11];
@@ -62,6 +65,7 @@ class DetectionsCsvReader {
 };
 
 std::vector<FrameCandidates> readDetectionsCsv(const std::filesystem::path& path);
+std::vector<FrameCandidates> parseDetectionsCsv(const std::string& text, const std::string& name);
 void writeDetectionsCsv(const std::filesystem::path& path,
                         const std::vector<FrameCandidates>& frames);
 

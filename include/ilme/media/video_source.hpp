@@ -70,6 +70,10 @@ class VideoSource {
   // Opens the file. Throws InputError naming the file and the problem: missing, empty, not a
   // video, no video stream (audio only), truncated beyond use.
   explicit VideoSource(const std::filesystem::path& path, VideoSourceOptions options = {});
+  // The same for a video held in memory (FFmpeg reads it through custom I/O, with no protocol);
+  // `name` stands for the file in messages.
+  VideoSource(std::shared_ptr<const std::string> bytes, const std::string& name,
+              VideoSourceOptions options = {});
   ~VideoSource();
   VideoSource(VideoSource&&) noexcept;
   VideoSource& operator=(VideoSource&&) noexcept;

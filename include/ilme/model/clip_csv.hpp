@@ -29,8 +29,11 @@ void writeTracksCsv(const Clip& tracks, const std::filesystem::path& path);
 // Throws InputError naming the file and line for a wrong header, a non-number, an unknown state,
 // a frame missing a marker, or times that do not increase.
 Clip readTracksCsv(const std::filesystem::path& path);
+// The same from a tracks CSV's text in memory; `name` stands for the file in messages.
+Clip parseTracksCsv(const std::string& text, const std::string& name);
 
 void writeWideCsv(const Clip& clip, const std::filesystem::path& path);
 Clip readWideCsv(const std::filesystem::path& path);
+Clip parseWideCsv(const std::string& text, const std::string& name);
 
 }  // namespace ilme

@@ -100,6 +100,9 @@ struct Project {
 // a path with a NUL or another control character is refused, and `output` must be inside the
 // project's folder (ilme process -o writes anywhere the user chooses).
 Project loadProject(const std::filesystem::path& path);
+// The same from the project file's text in memory; `path` names it in messages and its folder is
+// the one the project's paths are resolved against.
+Project parseProject(const std::string& text, const std::filesystem::path& path);
 
 // True when `path` is `folder` itself or inside it, comparing the absolute paths with symbolic
 // links of their existing parts resolved (a link inside the folder to elsewhere is outside).

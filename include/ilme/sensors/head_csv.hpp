@@ -16,5 +16,7 @@ void writeHeadCsv(const Clip& head, const std::filesystem::path& path);
 // Throws InputError naming the file and line for a wrong header, a non-number, a quaternion that
 // is not unit length (|q| off by more than 1e-3), or times that do not increase.
 Clip readHeadCsv(const std::filesystem::path& path);
+// The same from the file's text in memory; `name` stands for the file in messages.
+Clip parseHeadCsv(const std::string& text, const std::string& name);
 
 }  // namespace ilme::sensors

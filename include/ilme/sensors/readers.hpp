@@ -112,7 +112,13 @@ ImuRecording readSensors(const std::vector<std::filesystem::path>& paths,
 
 // The individual readers (readSensors dispatches to these).
 ImuRecording readGenericCsv(const std::filesystem::path& path, const GenericCsvOptions& options);
+// readGenericCsv of the file's text in memory; `name` stands for the file in messages.
+ImuRecording parseGenericCsv(const std::string& text, const std::string& name,
+                             const GenericCsvOptions& options);
 ImuRecording readGpmf(const std::filesystem::path& path);
+// readGpmf of an MP4 held in memory (FFmpeg reads it through custom I/O, no file or protocol);
+// `name` stands for the file in messages.
+ImuRecording parseGpmf(const std::string& bytes, const std::string& name);
 
 // One GPMF payload (a sample of the MP4's gpmd track) and its time span on the video's clock.
 struct GpmfPayload {
