@@ -191,6 +191,68 @@ std::vector<std::string> targetNames(const tinygltf::Value& extras) {
   return names;
 }
 
+// Every index the importer follows points into its list: a model that names a node, mesh,
+// accessor, buffer view or buffer it does not have is refused here, naming the first (the
+// importer indexes the lists directly after this).
+void requireValidIndices(const tinygltf::Model& model, const std::string& file) {
+  const auto in = [&](int index, std::size_t size, bool optional, const std::string& where,
+                      const char* kind) {
+    if ((optional && index == -1) || (index >= 0 && static_cast<std::size_t>(index) < size)) {
+      return;
+    }
+    throw InputError(file + ": " + where + " names " + kind + " " + std::to_string(index) +
+                     ", but the model has " + std::to_string(size) +
+                     "; the file is damaged or was written wrongly, export it again");
+  };
+  const std::size_t nodes = model.nodes.size(), accessors = model.accessors.size();
+  for (std::size_t s = 0; s < model.scenes.size(); ++s) {
+    for (int n : model.scenes[s].nodes) in(n, nodes, false, "scene " + std::to_string(s), "node");
+  }
+  for (std::size_t n = 0; n < nodes; ++n) {
+    const tinygltf::Node& node = model.nodes[n];
+    const std::string where = "node " + std::to_string(n);
+    for (int c : node.children) in(c, nodes, false, where, "child node");
+    in(node.mesh, model.meshes.size(), true, where, "mesh");
+    in(node.skin, model.skins.size(), true, where, "skin");
+  }
+  for (std::size_t m = 0; m < model.meshes.size(); ++m) {
+    for (const tinygltf::Primitive& prim : model.meshes[m].primitives) {
+      const std::string where = "mesh " + std::to_string(m);
+      for (const auto& [name, index] : prim.attributes) {
+        in(index, accessors, false, where + " attribute " + name, "accessor");
+      }
+      for (const auto& target : prim.targets) {
+        for (const auto& [name, index] : target) {
+          in(index, accessors, false, where + " morph target " + name, "accessor");
+        }
+      }
+      in(prim.indices, accessors, true, where + " indices", "accessor");
+    }
+  }
+  for (std::size_t a = 0; a < accessors; ++a) {
+    const tinygltf::Accessor& accessor = model.accessors[a];
+    const std::string where = "accessor " + std::to_string(a);
+    in(accessor.bufferView, model.bufferViews.size(), true, where, "buffer view");
+    if (accessor.sparse.isSparse) {
+      in(accessor.sparse.indices.bufferView, model.bufferViews.size(), false,
+         where + " sparse indices", "buffer view");
+      in(accessor.sparse.values.bufferView, model.bufferViews.size(), false,
+         where + " sparse values", "buffer view");
+    }
+  }
+  for (std::size_t v = 0; v < model.bufferViews.size(); ++v) {
+    in(model.bufferViews[v].buffer, model.buffers.size(), false, "buffer view " + std::to_string(v),
+       "buffer");
+  }
+  for (std::size_t k = 0; k < model.skins.size(); ++k) {
+    const tinygltf::Skin& skin = model.skins[k];
+    const std::string where = "skin " + std::to_string(k);
+    for (int j : skin.joints) in(j, nodes, false, where, "joint node");
+    in(skin.inverseBindMatrices, accessors, true, where + " inverse bind matrices", "accessor");
+    in(skin.skeleton, nodes, true, where + " skeleton", "node");
+  }
+}
+
 }  // namespace
 
 LoadedCharacter loadGltfCharacter(const std::filesystem::path& path, const ImportOptions& options) {
@@ -214,6 +276,8 @@ LoadedCharacter loadGltfCharacter(const std::filesystem::path& path, const Impor
     throw InputError(file + ": not a readable glTF model (" + reason +
                      "); give a .glb, .gltf or .vrm file written by a glTF exporter");
   }
+
+  requireValidIndices(model, file);
 
   LoadedCharacter out;
   out.path = path;
