@@ -59,8 +59,14 @@ const std::set<std::string>& knownExtensions() {
 std::vector<float> readFloats(const tinygltf::Model& model, int index, int components) {
   const tinygltf::Accessor& a = model.accessors.at(static_cast<std::size_t>(index));
   std::vector<float> out(a.count * static_cast<std::size_t>(components), 0.0f);
-  const auto component_bytes = static_cast<std::size_t>(
-      tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType)));
+  // An unknown component type has no size (-1): refused before any offset is computed with it.
+  const int size_or_error =
+      tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
+  if (size_or_error <= 0) {
+    throw InputError("accessor " + std::to_string(index) + " has component type " +
+                     std::to_string(a.componentType) + ", which glTF does not define");
+  }
+  const auto component_bytes = static_cast<std::size_t>(size_or_error);
   const auto read_component = [&](const unsigned char* p) -> float {
     switch (a.componentType) {
       case TINYGLTF_COMPONENT_TYPE_FLOAT: {
@@ -118,8 +124,13 @@ std::vector<float> readFloats(const tinygltf::Model& model, int index, int compo
   if (a.sparse.isSparse) {
     std::vector<std::size_t> indices(static_cast<std::size_t>(a.sparse.count));
     const int index_type = a.sparse.indices.componentType;
-    const std::size_t index_bytes = static_cast<std::size_t>(
-        tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(index_type)));
+    const int index_size =
+        tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(index_type));
+    if (index_size <= 0) {
+      throw InputError("accessor " + std::to_string(index) + " has sparse index type " +
+                       std::to_string(index_type) + ", which glTF does not define");
+    }
+    const auto index_bytes = static_cast<std::size_t>(index_size);
     read_view(
         a.sparse.indices.bufferView, a.sparse.indices.byteOffset, indices.size(),
         [&](std::size_t i, const unsigned char* p) {

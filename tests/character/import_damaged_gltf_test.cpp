@@ -77,3 +77,22 @@ TEST_CASE("a model naming a node, accessor, view or buffer it lacks is refused, 
                                                           Catch::Contains(cases[i].second));
   }
 }
+
+TEST_CASE("the fuzzer's model with an accessor of an undefined component type is refused") {
+  // The size of an unknown component type is -1: as an offset it overflowed the pointer
+  // (undefined behaviour the sanitized build aborts on). Now the accessor is refused.
+  test::TempDir dir;
+  const fs::path bad = dir / "found.glb";
+  fs::copy_file(fs::path(ILME_SOURCE_DIR) / "fuzz/regressions/character/unknown-component-type.glb",
+                bad);
+  CHECK_THROWS_AS(character::loadCharacter(bad), InputError);
+  CHECK_THROWS_WITH(character::loadCharacter(bad), Catch::Contains("component type"));
+  // The same damage by hand: componentType 5127 is not one of glTF's.
+  const fs::path file = write(dir, "type.gltf",
+                              triangle("\"componentType\": 5126, \"count\": 3, \"type\": \"VEC3\", "
+                                       "\"min\": [0,-0.1,0]",
+                                       "\"componentType\": 5127, \"count\": 3, \"type\": \"VEC3\", "
+                                       "\"min\": [0,-0.1,0]"));
+  CHECK_THROWS_WITH(character::loadCharacter(file),
+                    Catch::Contains("accessor 1 has component type 5127"));
+}
