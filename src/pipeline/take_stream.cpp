@@ -335,9 +335,11 @@ fs::path spillPath(const fs::path& path, std::size_t take) {
 }  // namespace
 
 AnimationFileStream::AnimationFileStream(const std::vector<Take>& takes, const Clip* head,
-                                         std::string where, fs::path path,
-                                         std::vector<std::string> morphs)
-    : where_(std::move(where)), path_(std::move(path)), head_(head), morphs_(std::move(morphs)) {
+                                         std::string where, fs::path path, MorphBuilder morphs)
+    : where_(std::move(where)),
+      path_(std::move(path)),
+      head_(head),
+      morph_builder_(std::move(morphs)) {
   if (takes.empty()) throw InputError("animation: no takes to write; check the cut list");
   std::set<std::string> names;
   for (const Take& take : takes) {
@@ -382,8 +384,7 @@ std::size_t AnimationFileStream::recordFloats() const {
   return n + morphs_.size();
 }
 
-void AnimationFileStream::add(const Clip& bones,
-                              const std::vector<std::vector<float>>* morph_weights) {
+void AnimationFileStream::add(const Clip& bones) {
   if (bones.empty()) return;
   if (bones_.empty()) {
     bones_ = animation::bonesOfLayout(bones.channels());
@@ -398,21 +399,57 @@ void AnimationFileStream::add(const Clip& bones,
     }
     record_.resize(4 + 4 * recordFloats());
   }
-  if (!morphs_.empty() && (morph_weights == nullptr || morph_weights->size() != bones.size())) {
-    throw std::invalid_argument("AnimationFileStream::add: one weight vector per frame needed");
-  }
   for (std::size_t f = 0; f < bones.size(); ++f) {
     const Frame& frame = bones[f];
     for (TakeSpill& take : takes_) {
       if (frame.time_ms >= take.take.start_ms && frame.time_ms < take.take.end_ms) {
-        addFrame(take, frame, morph_weights ? &(*morph_weights)[f] : nullptr);
+        addFrame(take, frame);
       }
     }
   }
+  for (TakeSpill& take : takes_) writePending(take);
 }
 
-void AnimationFileStream::addFrame(TakeSpill& take, const Frame& frame,
-                                   const std::vector<float>* weights) {
+void AnimationFileStream::writePending(TakeSpill& take) {
+  const std::size_t n = take.fragment.times_ms.size();
+  if (n == 0) return;
+  std::vector<std::vector<float>> weights;
+  if (morph_builder_) {
+    runtime::Animation fragment;
+    fragment.bones = bones_;
+    fragment.takes.push_back(std::move(take.fragment));
+    morph_builder_(fragment);
+    if (!morphs_known_) {
+      morphs_ = fragment.morphs;
+      morphs_known_ = true;
+    } else if (fragment.morphs != morphs_) {
+      throw std::logic_error("AnimationFileStream: the morph builder changed its morph targets");
+    }
+    weights = std::move(fragment.takes.front().morph_weights);
+    if (weights.size() != morphs_.size()) {
+      throw std::logic_error("AnimationFileStream: the morph builder gave no weights");
+    }
+  }
+  morphs_known_ = true;
+  const std::size_t base = record_.size();
+  std::vector<char> record(base + 4 * morphs_.size());
+  for (std::size_t s = 0; s < n; ++s) {
+    std::memcpy(record.data(), take.pending.data() + s * base, base);
+    for (std::size_t m = 0; m < morphs_.size(); ++m) {
+      const float w = weights[m].at(s);
+      if (!std::isfinite(w)) {
+        throw InputError("animation: take '" + take.take.name + "', morph target '" + morphs_[m] +
+                         "': a weight is not finite");
+      }
+      putFloat(record.data() + base + 4 * m, w);
+    }
+    take.stream.write(record.data(), static_cast<std::streamsize>(record.size()));
+  }
+  take.pending.clear();
+  take.fragment = runtime::Take();
+}
+
+void AnimationFileStream::addFrame(TakeSpill& take, const Frame& frame) {
   // The per-sample rule of animation::buildAnimation, carried from one chunk to the next.
   const std::string where = "animation: take '" + take.take.name + "'";
   const std::int64_t t = frame.time_ms - take.take.start_ms;
@@ -498,13 +535,23 @@ void AnimationFileStream::addFrame(TakeSpill& take, const Frame& frame,
     take.last_head = qf;
     for (float v : {qf.w, qf.x, qf.y, qf.z}) putFloat(at, v), at += 4;
   }
-  for (std::size_t m = 0; m < morphs_.size(); ++m) {
-    const float w = (*weights)[m];
-    if (!std::isfinite(w)) bad(", morph target '" + morphs_[m] + "': a weight is not finite");
-    putFloat(at, w);
-    at += 4;
+  take.pending.insert(take.pending.end(), record_.begin(), record_.end());
+  // The same sample as the runtime sees it, for the morph builder.
+  runtime::Take& out = take.fragment;
+  if (out.times_ms.empty()) {
+    out.name = take.take.name;
+    out.start_ms = take.take.start_ms;
+    out.rotations.assign(bones_.size(), {});
+    out.translations.assign(bones_.size(), {});
   }
-  take.stream.write(record_.data(), static_cast<std::streamsize>(record_.size()));
+  out.times_ms.push_back(static_cast<std::int32_t>(t));
+  for (std::size_t b = 0; b < bones_.size(); ++b) {
+    if (bones_[b].channels & runtime::kRotation) out.rotations[b].push_back(take.last_rotation[b]);
+    if (bones_[b].channels & runtime::kTranslation) {
+      out.translations[b].push_back(take.last_translation[b]);
+    }
+  }
+  if (take.last_head && head_ && !head_->empty()) out.head_rotations.push_back(*take.last_head);
   ++take.samples;
 }
 

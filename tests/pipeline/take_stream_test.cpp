@@ -120,10 +120,11 @@ struct Streamed {
 Streamed animateInChunks(const Capture& c, const pipeline::MarkerFilterSettings& smoothing,
                          const rig::RigProfile& rig, const std::vector<pipeline::Take>& takes,
                          std::size_t chunk, const fs::path& animation_file,
-                         const fs::path& tracks_file) {
+                         const fs::path& tracks_file,
+                         const pipeline::AnimationFileStream::MorphBuilder& morphs = {}) {
   Streamed out;
   out.tracks = Clip(c.tracks.channels());
-  pipeline::AnimationFileStream file(takes, &c.head, "capture", animation_file);
+  pipeline::AnimationFileStream file(takes, &c.head, "capture", animation_file, morphs);
   pipeline::TracksCsvStream csv(c.tracks.channels(), tracks_file);
   bool first = true;
   pipeline::AnimateStream stream(
@@ -261,6 +262,42 @@ TEST_CASE("a take animated in chunks gives the whole clip's bones and the same a
       }
     }
   }
+}
+
+TEST_CASE("a per-sample morph builder gives the streamed file the weights of the whole take") {
+  const Capture& c = capture();
+  const rig::RigProfile rig = rig::readRigProfile(assetPath("rigs/default.json"));
+  const std::vector<pipeline::Take> takes = {{"first", 0, 2500}, {"late", 3100, 7900}};
+  // Two weights from each sample alone: its first rotation's x and its time.
+  const auto builder = [](runtime::Animation& a) {
+    a.morphs = {"fromBone", "fromTime"};
+    std::size_t rotating = 0;
+    while (!(a.bones.at(rotating).channels & runtime::kRotation)) ++rotating;
+    for (runtime::Take& take : a.takes) {
+      take.morph_weights.assign(2, std::vector<float>(take.sampleCount()));
+      for (std::size_t s = 0; s < take.sampleCount(); ++s) {
+        take.morph_weights[0][s] = std::abs(take.rotations[rotating][s].x);
+        take.morph_weights[1][s] = static_cast<float>(take.times_ms[s] % 7) / 7.0f;
+      }
+    }
+  };
+  pipeline::MarkerFilterSettings settings;
+  settings.smoothing = pipeline::Smoothing::none;
+  const pipeline::FaceAnimation whole =
+      pipeline::animateTracks(c.tracks, c.calibration, settings, rig, &c.head);
+  animation::AnimationBuild built =
+      pipeline::buildTakes(whole.mapped.bones, takes, &c.head, "capture");
+  built.animation.morphs.clear();
+  for (runtime::Take& take : built.animation.takes) take.morph_weights.clear();
+  builder(built.animation);
+  test::TempDir out;
+  animation::writeAnimationFile(built.animation, out / "whole.ilmeanim");
+  animateInChunks(c, settings, rig, takes, 53, out / "streamed.ilmeanim", out / "t.csv", builder);
+  CHECK(test::readText(out / "streamed.ilmeanim") == test::readText(out / "whole.ilmeanim"));
+  const runtime::Animation a = animation::readAnimationFile(out / "streamed.ilmeanim");
+  REQUIRE(a.morphs.size() == 2);
+  CHECK(a.takes.at(1).morph_weights.at(1).at(3) ==
+        static_cast<float>(a.takes[1].times_ms[3] % 7) / 7.0f);
 }
 
 TEST_CASE("a streamed take that holds no frame is refused by name, and nothing is left behind") {

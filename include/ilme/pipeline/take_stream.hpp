@@ -136,22 +136,23 @@ class TracksCsvStream {
 
 // buildTakes + writeAnimationFile on a stream of bone frames: the same file, byte for byte, and
 // the same summary. Each take's samples go to a spill file beside the output as they come; the
-// file is assembled and written atomically by finish(). Morph weights (format version 2): one
-// weight per name in `morphs` per frame, given with the bones (a per-take curve builder, e.g. from
-// the chunk's face clip).
+// file is assembled and written atomically by finish(). Morph weights (format version 2): a
+// MorphBuilder (e.g. addArkitWeights) is handed each chunk's samples of each take as an Animation
+// of one take (times from the take's start) and fills its morphs and morph_weights, as it would on
+// the whole animation; it must look at one sample at a time and name the same morphs every time.
 class AnimationFileStream {
  public:
   // `where` names the recording in messages (buildTakes's). Throws InputError for no takes,
   // duplicate or empty names, a head clip without the angle channels.
+  using MorphBuilder = std::function<void(runtime::Animation& fragment)>;
   AnimationFileStream(const std::vector<Take>& takes, const Clip* head, std::string where,
-                      std::filesystem::path path, std::vector<std::string> morphs = {});
+                      std::filesystem::path path, MorphBuilder morphs = {});
   ~AnimationFileStream();
   AnimationFileStream(const AnimationFileStream&) = delete;
   AnimationFileStream& operator=(const AnimationFileStream&) = delete;
 
-  // Bone frames in time order (chunks of any size); `morph_weights`, when there are morphs, holds
-  // one vector of morphs.size() weights per frame of `bones`.
-  void add(const Clip& bones, const std::vector<std::vector<float>>* morph_weights = nullptr);
+  // Bone frames in time order (chunks of any size).
+  void add(const Clip& bones);
   // Throws InputError for a take that holds no frame ("widen it", as buildTakes) or data the
   // format refuses; writes the file.
   void finish();
@@ -167,14 +168,19 @@ class AnimationFileStream {
     std::vector<glm::quat> last_rotation;  // per bone: the previous sample (hemisphere, holds)
     std::vector<glm::vec3> last_translation;
     std::optional<glm::quat> last_head;
+    std::vector<char> pending;  // this chunk's records, before their morph weights
+    runtime::Take fragment;     // this chunk's samples, for the morph builder
   };
-  void addFrame(TakeSpill& take, const Frame& frame, const std::vector<float>* weights);
+  void addFrame(TakeSpill& take, const Frame& frame);
+  void writePending(TakeSpill& take);
   std::size_t recordFloats() const;
 
   std::string where_;
   std::filesystem::path path_;
   const Clip* head_;
+  MorphBuilder morph_builder_;
   std::vector<std::string> morphs_;
+  bool morphs_known_ = false;
   std::size_t yaw_ = 0, pitch_ = 0, roll_ = 0;
   std::vector<runtime::BoneInfo> bones_;
   struct Channels {
