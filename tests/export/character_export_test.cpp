@@ -427,11 +427,14 @@ TEST_CASE("an animation file's own morph weights (format version 2) win over the
       head.channel(head.model.animations.at(0), head.node("ilme_default_head"), "weights");
   REQUIRE(weights.size() == 10 * 52);
   for (int i = 0; i < 10; ++i) CHECK(weights[i * 52 + jaw_open] == Approx(0.05 * i).margin(1e-6));
-  // The plain glb export puts them on the default head with its ARKit morphs.
+  // The plain glb export stays the bone-driven head (the morphs would open the jaw a second
+  // time): no morph targets, the jaw's rotation channel.
   REQUIRE(test::run(std::string("'") + ILME_BINARY + "' export '" + anim + "' -o '" +
                         (dir / "plain.glb").string() + "'",
                     out, dir) == 0);
-  CHECK(readBack(dir / "plain.glb").model.meshes[0].primitives[0].targets.size() == 52);
+  const ReadBack plain = readBack(dir / "plain.glb");
+  CHECK(plain.model.meshes[0].primitives[0].targets.empty());
+  CHECK(plain.channel(plain.model.animations.at(0), plain.node("jaw"), "rotation").size() == 40);
 }
 
 TEST_CASE("the default head's 52 ARKit morph targets each move it and JawOpen opens the mouth") {
@@ -604,5 +607,144 @@ TEST_CASE("marker sources with gain, dead zone and clamp shape a morph weight") 
     const double v = 2.0 * stick_y;
     const double want = std::clamp(std::abs(v) <= 0.1 ? 0.0 : v - 0.1, 0.0, 1.0);
     CHECK(on.morphs[0].weights[s] == Approx(want).margin(1e-9));
+  }
+}
+
+namespace {
+
+// The cells of a CSV's header and of its last row.
+std::pair<std::vector<std::string>, std::vector<std::string>> headerAndLastRow(
+    const std::filesystem::path& path) {
+  std::istringstream in(test::readText(path));
+  std::string line, header, last;
+  std::getline(in, header);
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  const auto split = [](const std::string& text) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream row(text);
+    while (std::getline(row, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  return {split(header), split(last)};
+}
+
+double cell(const std::pair<std::vector<std::string>, std::vector<std::string>>& csv,
+            const std::string& column) {
+  const auto it = std::find(csv.first.begin(), csv.first.end(), column);
+  REQUIRE(it != csv.first.end());
+  return std::stod(csv.second.at(static_cast<std::size_t>(it - csv.first.begin())));
+}
+
+}  // namespace
+
+TEST_CASE("the Live Link and channel CSVs onto a character follow its bindings") {
+  test::TempDir dir;
+  runtime::Animation a;
+  a.bones = {{"neck", runtime::kRotation}, {"jaw", runtime::kRotation}};
+  runtime::Take t;
+  t.name = "line_001";
+  t.start_ms = 1000;
+  t.rotations.resize(2);
+  t.translations.resize(2);
+  for (int i = 0; i < 20; ++i) {
+    t.times_ms.push_back(i * 40);
+    t.rotations[0].push_back(glm::quat(quatFromEuler({10.0 * i / 19.0, 0, 0})));
+    t.rotations[1].push_back(glm::quat(quatFromEuler({0, 20.0 * i / 19.0, 0})));  // JawOpen 0.8
+  }
+  a.takes.push_back(t);
+  const std::string anim = (dir / "a.ilmeanim").string();
+  REQUIRE(runtime::saveAnimation(a, anim).ok());
+  // The animator halves JawOpen on the ARKit default head.
+  test::writeText(dir / "rig.json", R"({"format": "ilme-rig-profile", "version": 2, "bones": [
+      {"bone": "jaw", "source": "chin", "mode": "rotate", "axes": {"x": "+Y", "y": "-X"}}],
+      "targets": [{"morph": "JawOpen", "source": "arkit:JawOpen", "gain": 0.5},
+                  {"bone": "neck", "from": "head"}]})");
+  const auto ilme = [&](const std::string& arguments, std::string& out) {
+    return test::run(std::string("'") + ILME_BINARY + "' export '" + anim + "' " + arguments, out,
+                     dir);
+  };
+  std::string out;
+  REQUIRE(ilme("--format livelink -o '" + (dir / "plain.csv").string() + "'", out) == 0);
+  REQUIRE(ilme("--format livelink --character default --rig '" + (dir / "rig.json").string() +
+                   "' -o '" + (dir / "bound.csv").string() + "'",
+               out) == 0);
+  INFO(out);
+  const auto plain = headerAndLastRow(dir / "plain.csv");
+  const auto bound = headerAndLastRow(dir / "bound.csv");
+  CHECK(cell(plain, "JawOpen") == Approx(0.8).margin(1e-4));
+  CHECK(cell(bound, "JawOpen") == Approx(0.4).margin(1e-4));  // the binding's gain
+  CHECK(cell(bound, "MouthClose") == Approx(cell(plain, "MouthClose")).margin(1e-9));
+  CHECK(bound.second.at(0) == plain.second.at(0));  // the same timecode
+
+  REQUIRE(ilme("--format csv --character default --rig '" + (dir / "rig.json").string() + "' -o '" +
+                   (dir / "channels.csv").string() + "'",
+               out) == 0);
+  const auto channels = headerAndLastRow(dir / "channels.csv");
+  CHECK(cell(channels, "JawOpen.weight") == Approx(0.4).margin(1e-4));
+  CHECK(std::find(channels.first.begin(), channels.first.end(), "neck.qw") != channels.first.end());
+  // Two takes for one Live Link file: refused, nothing written.
+  a.takes.push_back(t);
+  a.takes.back().name = "line_002";
+  REQUIRE(runtime::saveAnimation(a, anim).ok());
+  CHECK(ilme("--format livelink --character default -o '" + (dir / "two.csv").string() + "'",
+             out) == 1);
+  CHECK(out.find("--take") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "two.csv"));
+}
+
+TEST_CASE("takes onto a real VRM avatar drive its humanoid head and neck and keep its VRM data") {
+  test::TempDir dir;
+  const std::filesystem::path vrm = test::testData() / "characters" / "cryptovoxels.vrm";
+  const character::LoadedCharacter avatar = character::loadCharacter(vrm);
+  const rig::RigProfile rig = defaultRig();
+  const auto targets = rig::bindCharacter(rig, avatar.boneNames(), avatar.morphNames(),
+                                          avatar.humanoid, "rig", "cryptovoxels.vrm");
+  std::set<std::string> driven;
+  for (const rig::CharacterTarget& t : targets) driven.insert(t.target);
+  CHECK(driven == std::set<std::string>{"Head", "Neck"});
+  const exporter::TakeTracks take = test::syntheticTake("line_001");
+  const exporter::CharacterTake on = exporter::evaluateTake(avatar, targets, rig, take);
+  writeBytes(dir / "avatar.glb", exporter::encodeCharacterGlb(avatar, {on}));
+  const ReadBack out = readBack(dir / "avatar.glb");
+  const ReadBack in = readBack(vrm);
+  CHECK(out.model.extensions.count("VRM") == 1);  // the humanoid and meta kept
+  CHECK(out.model.nodes.size() == in.model.nodes.size());
+  REQUIRE(out.model.animations.size() == 1);
+  const std::vector<float> head_q =
+      out.channel(out.model.animations[0], out.node("Head"), "rotation");
+  const std::vector<float> neck_q =
+      out.channel(out.model.animations[0], out.node("Neck"), "rotation");
+  REQUIRE(head_q.size() == 4 * take.sampleCount());
+  REQUIRE(neck_q.size() == 4 * take.sampleCount());
+  // Posed by the written keys, the head turns in the head frame as the take's neck says, though
+  // the file faces -Z (VRM 0.x): the half turn is undone, not mirrored.
+  const auto& skeleton = avatar.character.skeleton;
+  const auto rest = skeleton.restModelFromBone();
+  for (std::size_t s : {0u, 6u, 13u, 19u}) {
+    character::Pose pose;
+    pose.bones.resize(skeleton.bones.size());
+    const auto set = [&](const std::string& bone, const std::vector<float>& q) {
+      const int b = *skeleton.find(bone);
+      const glm::dquat local(q[s * 4 + 3], q[s * 4], q[s * 4 + 1], q[s * 4 + 2]);
+      pose.bones[static_cast<std::size_t>(b)].rotation =
+          glm::inverse(avatar.file_rest[static_cast<std::size_t>(b)].rotation) * local;
+    };
+    set("Head", head_q);
+    set("Neck", neck_q);
+    const auto posed = character::posedModelFromBone(skeleton, pose);
+    const std::size_t h = static_cast<std::size_t>(*skeleton.find("Head"));
+    const glm::dquat turned =
+        glm::normalize(glm::quat_cast(glm::dmat3(posed[h]) * glm::inverse(glm::dmat3(rest[h]))));
+    const glm::dquat want = glm::normalize(take.bones[0].rotations[s]);
+    INFO("sample " << s);
+    CHECK(std::abs(glm::dot(turned, want)) == Approx(1.0).margin(1e-6));
+  }
+  const std::set<std::string> before = problems(vrm, dir);
+  for (const std::string& p : problems(dir / "avatar.glb", dir)) {
+    INFO(p);
+    CHECK(before.count(p) == 1);
   }
 }
