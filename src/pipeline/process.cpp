@@ -212,7 +212,11 @@ ProcessSummary processClip(const Project& project, const ClipJob& job,
   const ChannelLayout layout = tracksLayout(calibration.layout.ids());
   const std::vector<Take>& takes = job.cuts.takes;
   summary.animation_file = job.out_dir / (safeFileName(job.stem) + ".ilmeanim");
-  AnimationFileStream animation_out(takes, head_clip, where, summary.animation_file);
+  // The 52 ARKit morph weights of buildTakes, from each chunk's bone samples (addArkitWeights looks
+  // at one sample at a time, so chunks give the whole take's weights).
+  AnimationFileStream animation_out(
+      takes, head_clip, where, summary.animation_file,
+      [](runtime::Animation& fragment) { addArkitWeights(fragment); });
   TracksCsvStream tracks_out(layout, job.out_dir / "tracks.csv");
   std::vector<MarkerStateCounts> take_counts(takes.size());
   AnimateStream animate(layout, calibration, project.filters, rig, head_clip,
@@ -222,8 +226,8 @@ ProcessSummary processClip(const Project& project, const ClipJob& job,
                             take_counts[i] += countStates(
                                 chunk.tracks, TimeRange{takes[i].start_ms, takes[i].end_ms});
                           }
-                          // A per-take curve builder (morph weights from chunk.face) goes in here,
-                          // beside the bones.
+                          // Further per-take curves from chunk.face would go in here, beside the
+                          // bones.
                           animation_out.add(chunk.bones);
                         });
 

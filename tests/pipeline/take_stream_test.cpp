@@ -217,7 +217,10 @@ TEST_CASE("a take animated in chunks gives the whole clip's bones and the same a
       INFO(pipeline::toString(smoothing) << ", chunks of " << chunk << " frames");
       const fs::path file = out / ("streamed" + std::to_string(chunk) + ".ilmeanim");
       const fs::path csv = out / ("streamed" + std::to_string(chunk) + ".csv");
-      const Streamed s = animateInChunks(c, settings, rig, takes, chunk, file, csv);
+      // With buildTakes's morph weights (the 52 ARKit curves), as process writes them.
+      const Streamed s =
+          animateInChunks(c, settings, rig, takes, chunk, file, csv,
+                          [](runtime::Animation& a) { pipeline::addArkitWeights(a); });
       checkSameFrames(s.tracks, c.tracks);
       CHECK(test::readText(csv) == test::readText(out / "whole.csv"));
       REQUIRE(s.bones.size() == whole.mapped.bones.size());
