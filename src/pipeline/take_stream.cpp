@@ -161,7 +161,6 @@ AnimateStream::AnimateStream(const ChannelLayout& tracks_layout,
                              const Clip* head, double frame_interval_ms, ChunkSink sink,
                              std::size_t chunk_frames)
     : layout_(tracks_layout),
-      calibration_(calibration),
       smoothing_(smoothing),
       rig_(rig),
       head_(head),

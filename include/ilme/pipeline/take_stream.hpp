@@ -103,7 +103,6 @@ class AnimateStream {
   void run(std::size_t emit_count);
 
   ChannelLayout layout_;
-  const markers::Calibration& calibration_;
   MarkerFilterSettings smoothing_;
   const rig::RigProfile& rig_;
   const Clip* head_;
