@@ -47,7 +47,18 @@ void push(SensorStream& s, std::int64_t t_us, const glm::dvec3& v, const CsvRead
   s.values.push_back(v);
 }
 
+// Microseconds of a time in seconds; beyond +-9e12 s (285,000 years) no int64 holds it and llround
+// gives no number, so such a time is refused by the caller (timeOk).
+bool timeOk(double seconds) { return std::abs(seconds) < 9.0e12; }
 std::int64_t toUs(double seconds) { return std::llround(seconds * 1e6); }
+// The row's time in microseconds, or the row refused naming the file and line.
+std::int64_t rowUs(const CsvReader& csv, double seconds) {
+  if (!timeOk(seconds)) {
+    csv.fail("the time " + formatNumber(seconds) +
+             " s is beyond any recording; check the time column and its unit");
+  }
+  return toUs(seconds);
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -249,7 +260,8 @@ SensorStream readXyz(CsvReader& csv, const std::string& display, SensorFormat fo
     z = csv.requireColumn("z");
   }
   while (csv.next()) {
-    push(s, toUs(csv.number(t)), glm::dvec3(csv.number(x), csv.number(y), csv.number(z)), csv);
+    push(s, rowUs(csv, csv.number(t)), glm::dvec3(csv.number(x), csv.number(y), csv.number(z)),
+         csv);
   }
   return s;
 }
@@ -349,6 +361,7 @@ std::optional<DeviceReference> readOrientation(CsvReader& csv, const std::string
     }
     glm::dquat q(v[1], v[2], v[3], v[4]);
     const double norm = ok ? glm::length(q) : 0.0;
+    ok = ok && timeOk(v[0]);
     const std::int64_t t = ok ? toUs(v[0]) : 0;
     ok = ok && std::abs(norm - 1.0) < 0.01 && (ref.time_us.empty() || t > ref.time_us.back());
     if (!ok) {
@@ -681,7 +694,7 @@ Status ReadOptions::validate() const { return generic.validate(); }
 
 double SensorStream::rateHz() const {
   if (time_us.size() < 2) return 0.0;
-  return (time_us.size() - 1) * 1e6 / double(time_us.back() - time_us.front());
+  return (time_us.size() - 1) * 1e6 / (double(time_us.back()) - double(time_us.front()));
 }
 
 std::vector<ImuSample> mergeStreams(const SensorStream& accel, const SensorStream& gyro,
@@ -773,7 +786,7 @@ ImuRecording readGenericCsvFrom(CsvReader& csv, const GenericCsvOptions& options
   accel.source = gyro.source = mag.source = source;
   std::int64_t last_t = std::numeric_limits<std::int64_t>::min();
   while (csv.next()) {
-    const std::int64_t t = toUs(csv.number(time_col) * time_unit);
+    const std::int64_t t = rowUs(csv, csv.number(time_col) * time_unit);
     if (t < last_t) {
       csv.fail("time goes backwards (" + formatFixed(t * 1e-6, 6) + " s after " +
                formatFixed(last_t * 1e-6, 6) + " s); rows must be in time order: sort the file");

@@ -90,3 +90,12 @@ TEST_CASE("a GoPro timestamp no 64-bit integer holds is ignored, not undefined b
     CHECK_THAT(e.what(), Catch::Contains("found.mp4"));
   }
 }
+
+TEST_CASE("a sensor time beyond any recording is refused naming the file and line") {
+  // Found by fuzz/fuzz_sensor_folder.cpp: a time of 1e117 s became INT64_MIN microseconds and the
+  // rate's subtraction overflowed (undefined behaviour). Such a row is now refused.
+  const std::string text =
+      "time_s,accel_x_m_s2,accel_y_m_s2,accel_z_m_s2\n0,0,9.8,0\n1e117,0,9.8,0\n0.02,0,9.8,0\n";
+  CHECK_THROWS_WITH(sensors::parseGenericCsv(text, "phone/s.csv", {}),
+                    Catch::Contains("phone/s.csv:3") && Catch::Contains("beyond any recording"));
+}
