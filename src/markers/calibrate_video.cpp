@@ -350,7 +350,11 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
       out.set(i * 3 + 2, obs[i].area_px2, state);
       out.confidence.push_back(static_cast<float>(obs[i].confidence));
     }
-    result.tracks.append(std::move(out));
+    if (options.on_frame) {
+      options.on_frame(std::move(out));
+    } else {
+      result.tracks.append(std::move(out));
+    }
   };
   // The backward pass over the kept block, the two passes combined, the block appended.
   TrackSummary combined;
@@ -429,7 +433,7 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
     }
   }
   progress.report(count, count, "track");
-  if (options.fill_gaps) {
+  if (options.fill_gaps && !options.on_frame) {
     result.gaps = fillGaps(result.tracks, options.gaps);
     for (std::size_t i = 0; i < result.summary.markers.size(); ++i) {
       result.summary.markers[i].interpolated = result.gaps.filled[i];

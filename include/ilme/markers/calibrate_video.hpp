@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -73,6 +74,10 @@ struct TrackVideoOptions {
   // this many frames (a fresh tracker from each block's last frame back to its first), so about
   // 1 kB a frame of one block is held however long the video is.
   std::int64_t both_directions_block_frames = 3600;
+  // Streaming (ilme process on long takes): when set, each tracked frame (the tracks clip's
+  // channels, confidence filled in) goes to on_frame as it is made, TrackVideoResult::tracks stays
+  // empty and gaps are not filled (the caller fills them, pipeline/take_stream.hpp).
+  std::function<void(Frame&&)> on_frame;
 };
 
 struct TrackVideoResult {
