@@ -2,6 +2,7 @@
 
 #include <QDoubleSpinBox>
 #include <QFormLayout>
+#include <QGridLayout>
 #include <QLabel>
 #include <QPainter>
 #include <QVBoxLayout>
@@ -116,6 +117,32 @@ void ControlStickWidget::showBoneValue() {
       rotate_
           ? QString("bone %1°, %2°").arg(b.x, 0, 'f', 1).arg(b.y, 0, 'f', 1)
           : QString("bone %1 mm, %2 mm").arg(b.x * 1000.0, 0, 'f', 1).arg(b.y * 1000.0, 0, 'f', 1));
+}
+
+ControlStickBoard::ControlStickBoard(QWidget* parent) : QWidget(parent) {
+  auto* grid = new QGridLayout(this);
+  grid->setSpacing(6);
+}
+
+void ControlStickBoard::setBones(const std::vector<rig::RigBone>& bones, int columns) {
+  for (ControlStickWidget* s : sticks_) delete s;
+  sticks_.clear();
+  auto* grid = static_cast<QGridLayout*>(layout());
+  columns = std::max(1, columns);
+  for (const rig::RigBone& bone : bones) {
+    auto* widget = new ControlStickWidget(bone, this);
+    const int index = static_cast<int>(sticks_.size());
+    grid->addWidget(widget, index / columns, index % columns);
+    sticks_.push_back(widget);
+    connect(widget, &ControlStickWidget::scaleEdited, this, &ControlStickBoard::scaleEdited);
+  }
+}
+
+ControlStickWidget* ControlStickBoard::stick(const std::string& bone) const {
+  for (ControlStickWidget* s : sticks_) {
+    if (s->bone() == bone) return s;
+  }
+  return nullptr;
 }
 
 }  // namespace ilme::studio

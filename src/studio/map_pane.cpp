@@ -1,7 +1,6 @@
 #include "ilme/studio/map_pane.hpp"
 
 #include <QApplication>
-#include <QGridLayout>
 #include <QHeaderView>
 #include <QInputDialog>
 #include <QLabel>
@@ -21,7 +20,7 @@ namespace ilme::studio {
 
 namespace {
 
-constexpr int kColumns = 4;
+constexpr int kStickColumns = 4;
 
 // The Weight column: the morph's weight at the cursor as a bar (0..1), its value written on it.
 class WeightBarDelegate : public QStyledItemDelegate {
@@ -124,7 +123,7 @@ int BindingsModel::rowCount(const QModelIndex& parent) const {
 }
 
 int BindingsModel::columnCount(const QModelIndex& parent) const {
-  return parent.isValid() ? 0 : kColumns;
+  return parent.isValid() ? 0 : BindingsModel::kColumns;
 }
 
 QVariant BindingsModel::headerData(int section, Qt::Orientation orientation, int role) const {
@@ -295,7 +294,10 @@ void BindingsModel::refreshWeights() {
 MapPane::MapPane(QWidget* parent) : QWidget(parent), ui_(std::make_unique<Ui::MapPane>()) {
   ui_->setupUi(this);
   setObjectName("mapPane");
-  grid_ = ui_->sticksGrid;
+  connect(ui_->sticks, &ControlStickBoard::scaleEdited, this,
+          [this](const std::string& name, glm::dvec2 scale) {
+            if (document_ != nullptr) document_->setBoneScale(name, scale);
+          });
   info_ = ui_->mapInfo;
   bindings_ = new BindingsModel(this);
   ui_->bindingsTable->setModel(bindings_);
@@ -356,34 +358,26 @@ void MapPane::setDocument(StudioDocument* document) {
 }
 
 ControlStickWidget* MapPane::stick(const std::string& bone) const {
-  for (ControlStickWidget* s : sticks_) {
-    if (s->bone() == bone) return s;
-  }
-  return nullptr;
+  return ui_->sticks->stick(bone);
 }
 
+const std::vector<ControlStickWidget*>& MapPane::sticks() const { return ui_->sticks->sticks(); }
+
 void MapPane::buildSticks() {
-  for (ControlStickWidget* s : sticks_) delete s;
-  sticks_.clear();
   const rig::RigProfile& rig = document_->rig();
   QStringList head_bones;
+  std::vector<rig::RigBone> driven;
   for (const rig::RigBone& bone : rig.bones) {
     if (bone.isHead()) {
       head_bones << QString::fromStdString(bone.bone);
-      continue;
+    } else {
+      driven.push_back(bone);
     }
-    auto* widget = new ControlStickWidget(bone);
-    const int index = static_cast<int>(sticks_.size());
-    grid_->addWidget(widget, index / kColumns, index % kColumns);
-    sticks_.push_back(widget);
-    connect(widget, &ControlStickWidget::scaleEdited, this,
-            [this](const std::string& name, glm::dvec2 scale) {
-              document_->setBoneScale(name, scale);
-            });
   }
+  ui_->sticks->setBones(driven, kStickColumns);
   QString text = tr("Rig '%1': %2 marker-driven bones")
                      .arg(QString::fromStdString(rig.name))
-                     .arg(sticks_.size());
+                     .arg(sticks().size());
   if (!head_bones.isEmpty()) {
     text += (head_bones.size() == 1 ? tr("; %1 follows the head sensors")
                                     : tr("; %1 follow the head sensors"))
@@ -397,7 +391,7 @@ void MapPane::showValues() {
   const Clip& face = document_->face();
   const std::optional<Frame> frame =
       face.empty() ? std::nullopt : face.valueAt(document_->timeMs());
-  for (ControlStickWidget* widget : sticks_) {
+  for (ControlStickWidget* widget : sticks()) {
     const rig::RigBone* bone = document_->rig().find(widget->bone());
     if (!frame || bone == nullptr) {
       widget->setValue({0.0, 0.0}, false);

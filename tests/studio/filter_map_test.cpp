@@ -65,6 +65,11 @@ TEST_CASE("the map pane has one control stick per marker-driven bone, following 
     marker_bones += bone.isHead() ? 0 : 1;
   }
   CHECK(pane.sticks().size() == marker_bones);
+  // The sticks live on the board the form promotes (ui/map_pane.ui), one per bone.
+  auto* board = pane.findChild<studio::ControlStickBoard*>("sticks");
+  REQUIRE(board != nullptr);
+  CHECK(board->sticks().size() == marker_bones);
+  for (studio::ControlStickWidget* stick : pane.sticks()) CHECK(stick->parentWidget() == board);
   studio::ControlStickWidget* jaw = pane.stick("jaw");
   REQUIRE(jaw != nullptr);
   studio.window.document()->setTimeMs(studio.capture.times_ms[0]);

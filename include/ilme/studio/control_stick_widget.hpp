@@ -8,6 +8,7 @@
 #include <QWidget>
 #include <glm/vec2.hpp>
 #include <string>
+#include <vector>
 
 #include "ilme/rig/control_stick.hpp"
 #include "ilme/rig/rig_profile.hpp"
@@ -47,6 +48,25 @@ class ControlStickWidget : public QWidget {
   QDoubleSpinBox* scale_y_ = nullptr;
   QLabel* value_ = nullptr;
   bool updating_ = false;
+};
+
+// The board of a rig's ControlSticks, one per marker-driven bone in a grid of `columns`, made
+// anew by setBones (the rig decides how many, so the form promotes the board, not each stick).
+// A stick's scale edit comes out as scaleEdited.
+class ControlStickBoard : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ControlStickBoard(QWidget* parent = nullptr);
+
+  void setBones(const std::vector<rig::RigBone>& bones, int columns = 4);
+  const std::vector<ControlStickWidget*>& sticks() const { return sticks_; }
+  ControlStickWidget* stick(const std::string& bone) const;  // nullptr when it has none
+
+ signals:
+  void scaleEdited(const std::string& bone, glm::dvec2 scale);
+
+ private:
+  std::vector<ControlStickWidget*> sticks_;
 };
 
 }  // namespace ilme::studio

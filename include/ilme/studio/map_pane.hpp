@@ -17,7 +17,6 @@
 #include <vector>
 
 class QLabel;
-class QGridLayout;
 
 namespace Ui {
 class MapPane;
@@ -75,7 +74,7 @@ class MapPane : public QWidget {
   ~MapPane() override;
   void setDocument(StudioDocument* document);
 
-  const std::vector<ControlStickWidget*>& sticks() const { return sticks_; }
+  const std::vector<ControlStickWidget*>& sticks() const;
   ControlStickWidget* stick(const std::string& bone) const;
   void saveRig();  // what the button does; the outcome goes to `message`
   BindingsModel* bindings() const { return bindings_; }
@@ -95,9 +94,7 @@ class MapPane : public QWidget {
 
   StudioDocument* document_ = nullptr;
   std::unique_ptr<Ui::MapPane> ui_;
-  QGridLayout* grid_ = nullptr;
   QLabel* info_ = nullptr;
-  std::vector<ControlStickWidget*> sticks_;
   BindingsModel* bindings_ = nullptr;
 };
 
