@@ -261,7 +261,8 @@ void MainWindow::buildMenus() {
   export_action_->setEnabled(false);
   connect(ui_->actionLoadCharacter, &QAction::triggered, this, [this] {
     const QString file = QFileDialog::getOpenFileName(
-        this, tr("Load character"), QSettings().value("folders/character").toString(),
+        this, tr("Load character"),
+        QSettings().value("folders/character", projectFolder(*document_)).toString(),
         tr("Characters (*.glb *.gltf *.vrm *.fbx *.dae);;All (*)"));
     if (file.isEmpty()) return;
     QSettings().setValue("folders/character", QFileInfo(file).absolutePath());

@@ -123,6 +123,15 @@ void PreviewPane::setDocument(StudioDocument* document) {
       shown_character_ = character;
       framed_ = false;
       makeRenderer(renderer_->options().width_px, renderer_->options().height_px);
+      if (renderer_ == nullptr) return;
+      // Framed on the head where the cursor's pose puts it, not where the rest pose has it.
+      try {
+        pose();
+      } catch (const std::exception&) {
+        renderer_->resetPose();
+      }
+      frameHead();  // renders
+      return;
     }
     render();
   });
