@@ -281,20 +281,9 @@ void MainWindow::buildMenus() {
     std::string take;
     if (filter.startsWith("Live Link")) {
       format = exporter::CharacterOutput::livelink;
-      QStringList names;
-      try {
-        for (const runtime::Take& t : animation::readAnimationFile(animation_file_).takes) {
-          names << QString::fromStdString(t.name);
-        }
-      } catch (const std::exception& error) {
-        showError(tr("Cannot export onto the character"), QString::fromStdString(error.what()));
-        return;
-      }
-      bool chosen = false;
-      take = QInputDialog::getItem(this, tr("Export takes onto character"),
-                                   tr("This format holds one take:"), names, 0, false, &chosen)
-                 .toStdString();
+      const std::optional<std::string> chosen = chooseOneTake(tr("Export takes onto character"));
       if (!chosen) return;
+      take = *chosen;
     }
     exportTakesOntoCharacter(fspath(target), take, format);
   });
@@ -631,22 +620,28 @@ void MainWindow::chooseExport() {
   if (filter.startsWith("Live Link")) format = exporter::ExportFormat::livelink;
   std::string take;
   if (format == exporter::ExportFormat::bvh || format == exporter::ExportFormat::livelink) {
-    QStringList names;
-    try {
-      for (const runtime::Take& t : animation::readAnimationFile(animation_file_).takes) {
-        names << QString::fromStdString(t.name);
-      }
-    } catch (const std::exception& error) {
-      showError(tr("Cannot export"), QString::fromStdString(error.what()));
-      return;
-    }
-    bool chosen = false;
-    take = QInputDialog::getItem(this, tr("Export takes"), tr("This format holds one take:"), names,
-                                 0, false, &chosen)
-               .toStdString();
+    const std::optional<std::string> chosen = chooseOneTake(tr("Export takes"));
     if (!chosen) return;
+    take = *chosen;
   }
   exportTakes(fspath(target), format, take);
+}
+
+std::optional<std::string> MainWindow::chooseOneTake(const QString& title) {
+  QStringList names;
+  try {
+    for (const runtime::Take& t : animation::readAnimationFile(animation_file_).takes) {
+      names << QString::fromStdString(t.name);
+    }
+  } catch (const std::exception& error) {
+    showError(tr("Cannot export"), QString::fromStdString(error.what()));
+    return std::nullopt;
+  }
+  bool chosen = false;
+  const QString take = QInputDialog::getItem(this, title, tr("This format holds one take:"), names,
+                                             0, false, &chosen);
+  if (!chosen) return std::nullopt;
+  return take.toStdString();
 }
 
 QString MainWindow::staleReason() const {

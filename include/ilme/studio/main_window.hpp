@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "ilme/export/animation_export.hpp"
@@ -138,6 +139,9 @@ class MainWindow : public QMainWindow {
   void showError(const QString& what, const QString& message);
   void showJobProgress(qint64 done, qint64 total, const QString& label);
   void chooseExport();  // the menu action: format, file and take dialogs
+  // The take of the processed animation a one-take format writes, asked in a dialog titled
+  // `title`; nullopt when the animator cancels or the file cannot be read (said in a dialog).
+  std::optional<std::string> chooseOneTake(const QString& title);
 
   StudioDocument* document_ = nullptr;
   std::unique_ptr<Ui::MainWindow> ui_;
