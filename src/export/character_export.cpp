@@ -9,9 +9,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <limits>
 #include <map>
 
+#include "gltf_accessors.hpp"
 #include "ilme/character/default_head.hpp"
 #include "ilme/export/gltf.hpp"
 #include "ilme/model/assets.hpp"
@@ -371,21 +371,7 @@ int appendFloats(Glb& glb, QJsonArray& views, QJsonArray& accessors, const std::
                 {"componentType", kFloat},
                 {"count", static_cast<qint64>(data.size() / static_cast<std::size_t>(components))},
                 {"type", type}};
-  if (bounds) {
-    QJsonArray lo, hi;
-    for (int c = 0; c < components; ++c) {
-      float mn = std::numeric_limits<float>::max(), mx = std::numeric_limits<float>::lowest();
-      for (std::size_t i = static_cast<std::size_t>(c); i < data.size();
-           i += static_cast<std::size_t>(components)) {
-        mn = std::min(mn, data[i]);
-        mx = std::max(mx, data[i]);
-      }
-      lo.append(static_cast<double>(mn));
-      hi.append(static_cast<double>(mx));
-    }
-    a["min"] = lo;
-    a["max"] = hi;
-  }
+  if (bounds) setAccessorBounds(a, data, components);
   accessors.append(a);
   return static_cast<int>(accessors.size() - 1);
 }
@@ -425,11 +411,7 @@ void appendFileAnimations(Glb& glb, const std::vector<character::FileAnimation>&
         std::vector<float> values;
         glm::dquat previous(1.0, 0.0, 0.0, 0.0);
         for (std::size_t k = 0; k < channel.rotations.size(); ++k) {
-          glm::dquat q = channel.rotations[k];
-          if (k > 0 && glm::dot(q, previous) < 0.0) q = -q;  // LINEAR takes the short way
-          previous = q;
-          values.insert(values.end(), {static_cast<float>(q.x), static_cast<float>(q.y),
-                                       static_cast<float>(q.z), static_cast<float>(q.w)});
+          appendContinuousRotation(values, channel.rotations[k], previous, k == 0);
         }
         add(channel.bone, "rotation", channel.rotation_times_s, values, 4, "VEC4");
       }

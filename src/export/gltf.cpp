@@ -7,8 +7,8 @@
 #include <QString>
 #include <algorithm>
 #include <cstring>
-#include <limits>
 
+#include "gltf_accessors.hpp"
 #include "ilme/model/atomic_file.hpp"
 
 namespace ilme::exporter {
@@ -52,20 +52,7 @@ class GltfBuilder {
     a["componentType"] = kFloat;
     a["count"] = static_cast<qint64>(data.size() / components);
     a["type"] = type;
-    if (bounds) {
-      QJsonArray lo, hi;
-      for (int c = 0; c < components; ++c) {
-        float mn = std::numeric_limits<float>::max(), mx = std::numeric_limits<float>::lowest();
-        for (std::size_t i = c; i < data.size(); i += components) {
-          mn = std::min(mn, data[i]);
-          mx = std::max(mx, data[i]);
-        }
-        lo.append(static_cast<double>(mn));
-        hi.append(static_cast<double>(mx));
-      }
-      a["min"] = lo;
-      a["max"] = hi;
-    }
+    if (bounds) setAccessorBounds(a, data, components);
     accessors.append(a);
     return static_cast<int>(accessors.size() - 1);
   }
@@ -310,12 +297,7 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
           glm::dquat q = bone.rest_rotation;
           if (!track.rotations.empty()) q = q * glm::normalize(track.rotations[s]);
           if (is_head) q = q * glm::normalize(take.head_rotations[s]);
-          q = glm::normalize(q);
-          // Keep consecutive keys in one hemisphere so LINEAR takes the short way.
-          if (s > 0 && glm::dot(q, previous) < 0.0) q = -q;
-          previous = q;
-          values.insert(values.end(), {static_cast<float>(q.x), static_cast<float>(q.y),
-                                       static_cast<float>(q.z), static_cast<float>(q.w)});
+          appendContinuousRotation(values, glm::normalize(q), previous, s == 0);
         }
         add_channel(node, "rotation", values, 4);
         head_done = head_done || is_head;
@@ -334,12 +316,10 @@ std::vector<std::uint8_t> encodeGlb(const character::Character& character,
       std::vector<float> values;
       glm::dquat previous(1.0, 0.0, 0.0, 0.0);
       for (std::size_t s = 0; s < take.sampleCount(); ++s) {
-        glm::dquat q = glm::normalize(skeleton.bones[*head_bone].rest_rotation *
-                                      glm::normalize(take.head_rotations[s]));
-        if (s > 0 && glm::dot(q, previous) < 0.0) q = -q;
-        previous = q;
-        values.insert(values.end(), {static_cast<float>(q.x), static_cast<float>(q.y),
-                                     static_cast<float>(q.z), static_cast<float>(q.w)});
+        appendContinuousRotation(values,
+                                 glm::normalize(skeleton.bones[*head_bone].rest_rotation *
+                                                glm::normalize(take.head_rotations[s])),
+                                 previous, s == 0);
       }
       add_channel(*head_bone, "rotation", values, 4);
     }
