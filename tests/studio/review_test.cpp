@@ -38,24 +38,9 @@ namespace {
 constexpr std::size_t kFrame = 40;  // a frame in the middle of the 90-frame capture
 constexpr std::size_t kMarker = 5;  // a lower-face marker of the layout
 
-void mouse(QWidget* widget, QEvent::Type type, QPointF at, Qt::MouseButton button,
-           Qt::MouseButtons held, Qt::KeyboardModifiers modifiers) {
-  QMouseEvent event(type, at, widget->mapToGlobal(at), button, held, modifiers);
-  QApplication::sendEvent(widget, &event);
-}
-
-void drag(QWidget* widget, QPointF from, QPointF to, Qt::KeyboardModifiers modifiers) {
-  mouse(widget, QEvent::MouseButtonPress, from, Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
-  for (int i = 1; i <= 4; ++i) {
-    mouse(widget, QEvent::MouseMove, from + (to - from) * (i / 4.0), Qt::NoButton, Qt::LeftButton,
-          modifiers);
-  }
-  mouse(widget, QEvent::MouseButtonRelease, to, Qt::LeftButton, Qt::NoButton, modifiers);
-}
-
-QPointF markerAt(const Clip& tracks, std::size_t frame, std::size_t marker) {
-  return {tracks[frame].values[marker * 3], tracks[frame].values[marker * 3 + 1]};
-}
+using test::drag;
+using test::markerAt;
+using test::mouse;
 
 std::vector<std::vector<double>> allValues(const Clip& tracks) {
   std::vector<std::vector<double>> values;

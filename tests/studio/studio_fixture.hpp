@@ -4,6 +4,8 @@
 #pragma once
 
 #include <QApplication>
+#include <QMouseEvent>
+#include <QPointF>
 #include <QStandardPaths>
 #include <array>
 #include <catch2/catch.hpp>
@@ -12,6 +14,7 @@
 #include <string>
 
 #include "ilme/markers/calibrate_video.hpp"
+#include "ilme/model/clip.hpp"
 #include "ilme/pipeline/project.hpp"
 #include "ilme/studio/background_job.hpp"
 #include "ilme/studio/calibrate_pane.hpp"
@@ -126,5 +129,27 @@ struct TrackedStudio {
     REQUIRE(window.document()->hasTracks());
   }
 };
+
+// A mouse event sent to `widget` at `at` (widget coordinates).
+inline void mouse(QWidget* widget, QEvent::Type type, QPointF at, Qt::MouseButton button,
+                  Qt::MouseButtons held, Qt::KeyboardModifiers modifiers) {
+  QMouseEvent event(type, at, widget->mapToGlobal(at), button, held, modifiers);
+  QApplication::sendEvent(widget, &event);
+}
+
+// A left-button drag from `from` to `to` in four moves, `modifiers` held after the press.
+inline void drag(QWidget* widget, QPointF from, QPointF to, Qt::KeyboardModifiers modifiers) {
+  mouse(widget, QEvent::MouseButtonPress, from, Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+  for (int i = 1; i <= 4; ++i) {
+    mouse(widget, QEvent::MouseMove, from + (to - from) * (i / 4.0), Qt::NoButton, Qt::LeftButton,
+          modifiers);
+  }
+  mouse(widget, QEvent::MouseButtonRelease, to, Qt::LeftButton, Qt::NoButton, modifiers);
+}
+
+// A marker's image position in a tracks clip.
+inline QPointF markerAt(const Clip& tracks, std::size_t frame, std::size_t marker) {
+  return {tracks[frame].values[marker * 3], tracks[frame].values[marker * 3 + 1]};
+}
 
 }  // namespace ilme::test
