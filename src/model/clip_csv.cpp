@@ -97,6 +97,9 @@ Clip readTracksFrom(CsvReader& csv) {
     if (it != header.end()) confidence_col = static_cast<std::size_t>(it - header.begin());
   }
 
+  // One frame's rows at a time, so a tracks file of an hour (millions of rows) costs the clip and
+  // not a copy of every row as well. The first frame names the markers, in the order it lists
+  // them; every later frame lists each of them once, in any order.
   struct Row {
     std::int64_t frame, time_ms;
     std::string marker;
@@ -105,9 +108,75 @@ Clip readTracksFrom(CsvReader& csv) {
     float confidence;
     bool has_confidence;
   };
-  std::vector<Row> rows;
+  std::vector<Row> rows;  // the rows of the frame being read
   std::vector<std::string> markers;
   std::unordered_map<std::string, std::size_t> marker_index;
+  Clip clip;
+  auto addFrame = [&] {
+    const Row& first = rows.front();
+    const auto expected_frame = static_cast<std::int64_t>(clip.size());
+    if (first.frame != expected_frame) {
+      throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                       " found where frame " + std::to_string(expected_frame) +
+                       " was expected; frames must be numbered 0, 1, 2, ... with one row per "
+                       "marker each");
+    }
+    if (markers.empty()) {
+      for (const Row& row : rows) {
+        if (!marker_index.emplace(row.marker, markers.size()).second) {
+          throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                           " lists marker '" + row.marker + "' twice");
+        }
+        markers.push_back(row.marker);
+      }
+      clip = Clip(tracksLayout(markers));
+    }
+    const std::size_t per_frame = markers.size();
+    if (rows.size() != per_frame) {
+      throw InputError(path.string() + ": frame " + std::to_string(first.frame) + " has " +
+                       std::to_string(rows.size()) + " rows for " + std::to_string(per_frame) +
+                       " markers; every frame needs one row per marker");
+    }
+    Frame frame(first.time_ms, per_frame * 3);
+    std::vector<bool> seen(per_frame, false);
+    bool any_confidence = false;
+    std::vector<float> confidence(per_frame, 0.0f);
+    for (const Row& row : rows) {
+      if (row.time_ms != first.time_ms) {
+        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                         " has rows with different frame numbers or times");
+      }
+      const auto found = marker_index.find(row.marker);
+      if (found == marker_index.end()) {
+        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                         " lists marker '" + row.marker +
+                         "' that frame 0 lacks; every frame needs one row per marker");
+      }
+      const std::size_t m = found->second;
+      if (seen[m]) {
+        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
+                         " lists marker '" + row.marker + "' twice");
+      }
+      seen[m] = true;
+      frame.set(m * 3, row.x, row.state);
+      frame.set(m * 3 + 1, row.y, row.state);
+      frame.set(m * 3 + 2, row.area, row.state);
+      if (row.has_confidence) {
+        confidence[m] = row.confidence;
+        any_confidence = true;
+      }
+    }
+    if (any_confidence) frame.confidence = std::move(confidence);
+    if (!clip.empty() && frame.time_ms <= clip.endMs()) {
+      throw InputError(path.string() + ": frame " + std::to_string(first.frame) + " at " +
+                       std::to_string(frame.time_ms) +
+                       " ms does not come after the previous "
+                       "frame's " +
+                       std::to_string(clip.endMs()) + " ms");
+    }
+    clip.append(std::move(frame));
+    rows.clear();
+  };
   while (csv.next()) {
     Row row{csv.integer(col[0]),
             csv.integer(col[1]),
@@ -131,61 +200,11 @@ Clip readTracksFrom(CsvReader& csv) {
     }
     row.state = *state;
     if (row.marker.empty()) csv.fail("the marker name is empty");
-    if (marker_index.emplace(row.marker, markers.size()).second) markers.push_back(row.marker);
+    if (!rows.empty() && row.frame != rows.front().frame) addFrame();
     rows.push_back(std::move(row));
   }
   if (rows.empty()) throw InputError(path.string() + ": no rows after the header");
-
-  Clip clip(tracksLayout(markers));
-  const std::size_t per_frame = markers.size();
-  if (rows.size() % per_frame != 0) {
-    throw InputError(path.string() + ": " + std::to_string(rows.size()) + " rows for " +
-                     std::to_string(per_frame) + " markers; every frame needs one row per marker");
-  }
-  clip.reserve(rows.size() / per_frame);
-  for (std::size_t start = 0; start < rows.size(); start += per_frame) {
-    const Row& first = rows[start];
-    const auto expected_frame = static_cast<std::int64_t>(start / per_frame);
-    if (first.frame != expected_frame) {
-      throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
-                       " found where frame " + std::to_string(expected_frame) +
-                       " was expected; frames must be numbered 0, 1, 2, ... with one row per "
-                       "marker each");
-    }
-    Frame frame(first.time_ms, per_frame * 3);
-    std::vector<bool> seen(per_frame, false);
-    bool any_confidence = false;
-    std::vector<float> confidence(per_frame, 0.0f);
-    for (std::size_t k = 0; k < per_frame; ++k) {
-      const Row& row = rows[start + k];
-      if (row.frame != first.frame || row.time_ms != first.time_ms) {
-        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
-                         " has rows with different frame numbers or times");
-      }
-      const std::size_t m = marker_index.at(row.marker);
-      if (seen[m]) {
-        throw InputError(path.string() + ": frame " + std::to_string(first.frame) +
-                         " lists marker '" + row.marker + "' twice");
-      }
-      seen[m] = true;
-      frame.set(m * 3, row.x, row.state);
-      frame.set(m * 3 + 1, row.y, row.state);
-      frame.set(m * 3 + 2, row.area, row.state);
-      if (row.has_confidence) {
-        confidence[m] = row.confidence;
-        any_confidence = true;
-      }
-    }
-    if (any_confidence) frame.confidence = std::move(confidence);
-    if (!clip.empty() && frame.time_ms <= clip.endMs()) {
-      throw InputError(path.string() + ": frame " + std::to_string(first.frame) + " at " +
-                       std::to_string(frame.time_ms) +
-                       " ms does not come after the previous "
-                       "frame's " +
-                       std::to_string(clip.endMs()) + " ms");
-    }
-    clip.append(std::move(frame));
-  }
+  addFrame();
   return clip;
 }
 

@@ -1,10 +1,11 @@
+#include "ilme/model/csv.hpp"
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 
 #include "ilme/model/atomic_file.hpp"
 #include "ilme/model/clip_csv.hpp"
-#include "ilme/model/csv.hpp"
 #include "ilme/model/status.hpp"
 #include "test_support.hpp"
 
@@ -20,8 +21,9 @@ Clip sampleTracks() {
     frame.set(0, 640.125 + f, ValueState::observed);
     frame.set(1, 360.1 - f * 0.3, ValueState::observed);
     frame.set(2, 48.7, ValueState::observed);
-    const ValueState lip = f == 2 ? ValueState::lost : f == 3 ? ValueState::interpolated
-                                                             : ValueState::observed;
+    const ValueState lip = f == 2   ? ValueState::lost
+                           : f == 3 ? ValueState::interpolated
+                                    : ValueState::observed;
     frame.set(3, 0.1 + f / 3.0, lip);
     frame.set(4, 1e-7 * f, lip);
     frame.set(5, 30, lip);
@@ -106,6 +108,55 @@ TEST_CASE("a tracks CSV whose frame misses a marker is refused") {
                   "frame,time_ms,marker,x,y,area,state\n0,0,a,1,2,3,found\n0,0,b,1,2,3,found\n"
                   "1,33,a,1,2,3,found\n");
   CHECK_THROWS_AS(readTracksCsv(dir / "gap.csv"), InputError);
+}
+
+TEST_CASE("a tracks CSV lists its markers in any order per frame and reads them into place") {
+  test::TempDir dir;
+  test::writeText(dir / "order.csv",
+                  "frame,time_ms,marker,x,y,area,state\n"
+                  "0,0,a,1,2,3,found\n0,0,b,4,5,6,lost\n"
+                  "1,17,b,7,8,9,found\n1,17,a,10,11,12,interpolated\n");
+  const Clip clip = readTracksCsv(dir / "order.csv");
+  REQUIRE(clip.size() == 2);
+  CHECK(trackMarkers(clip.channels()) == std::vector<std::string>{"a", "b"});
+  CHECK(clip[0].values == std::vector<double>{1, 2, 3, 4, 5, 6});
+  CHECK(clip[1].values == std::vector<double>{10, 11, 12, 7, 8, 9});
+  CHECK(clip[1].time_ms == 17);
+  CHECK(clip[0].states[3] == ValueState::lost);
+  CHECK(clip[1].states[0] == ValueState::interpolated);
+}
+
+TEST_CASE("a tracks CSV whose later frame names a marker the first lacks is refused naming it") {
+  test::TempDir dir;
+  test::writeText(dir / "new.csv",
+                  "frame,time_ms,marker,x,y,area,state\n0,0,a,1,2,3,found\n0,0,b,1,2,3,found\n"
+                  "1,33,a,1,2,3,found\n1,33,c,1,2,3,found\n");
+  try {
+    (void)readTracksCsv(dir / "new.csv");
+    FAIL("expected an InputError");
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    CHECK(message.find("new.csv: frame 1 lists marker 'c'") != std::string::npos);
+  }
+}
+
+TEST_CASE("a tracks CSV whose frame has a marker twice or too many rows is refused") {
+  test::TempDir dir;
+  test::writeText(dir / "twice.csv",
+                  "frame,time_ms,marker,x,y,area,state\n0,0,a,1,2,3,found\n0,0,b,1,2,3,found\n"
+                  "1,33,a,1,2,3,found\n1,33,a,1,2,3,found\n");
+  CHECK_THROWS_WITH(readTracksCsv(dir / "twice.csv"),
+                    Catch::Contains("frame 1 lists marker 'a' twice"));
+  test::writeText(dir / "more.csv",
+                  "frame,time_ms,marker,x,y,area,state\n0,0,a,1,2,3,found\n"
+                  "1,33,a,1,2,3,found\n1,33,b,1,2,3,found\n");
+  CHECK_THROWS_WITH(readTracksCsv(dir / "more.csv"),
+                    Catch::Contains("frame 1 has 2 rows for 1 markers"));
+  test::writeText(dir / "skip.csv",
+                  "frame,time_ms,marker,x,y,area,state\n0,0,a,1,2,3,found\n"
+                  "2,33,a,1,2,3,found\n");
+  CHECK_THROWS_WITH(readTracksCsv(dir / "skip.csv"),
+                    Catch::Contains("frame 2 found where frame 1 was expected"));
 }
 
 TEST_CASE("a missing CSV file is reported by name") {
