@@ -41,6 +41,34 @@ bool tracksMatch(const Clip& tracks, const markers::Calibration& calibration) {
   }
 }
 
+// The frames an edit of the tracks changed, as they were and as they became: what the undo step
+// of a correction keeps, instead of two copies of the whole take (an hour at 60 fps is 216,000
+// frames, about 110 MB of tracks; a drag changes a few hundred).
+struct TracksPatch {
+  std::size_t first = 0;  // index of the first changed frame
+  std::vector<Frame> before, after;
+};
+
+bool sameFrame(const Frame& a, const Frame& b) {
+  return a.time_ms == b.time_ms && a.values == b.values && a.states == b.states &&
+         a.confidence == b.confidence;
+}
+
+// The span from the first to the last frame that differs; both clips have the same frames' times.
+std::shared_ptr<const TracksPatch> patchBetween(const Clip& before, const Clip& after) {
+  auto patch = std::make_shared<TracksPatch>();
+  std::size_t first = 0;
+  std::size_t end = before.size();
+  while (first < end && sameFrame(before[first], after[first])) ++first;
+  while (end > first && sameFrame(before[end - 1], after[end - 1])) --end;
+  patch->first = first;
+  const auto from = static_cast<std::ptrdiff_t>(first);
+  const auto to = static_cast<std::ptrdiff_t>(end);
+  patch->before.assign(before.frames().begin() + from, before.frames().begin() + to);
+  patch->after.assign(after.frames().begin() + from, after.frames().begin() + to);
+  return patch;
+}
+
 // One edit: two closures that set the document to the state before and after it.
 class EditCommand : public QUndoCommand {
  public:
@@ -748,9 +776,8 @@ void StudioDocument::correct(const std::vector<markers::Correction>& fixes, cons
       touched.push_back(fix.marker);
     }
   }
-  const Clip tracks_after = retracked(after, touched);
+  const std::shared_ptr<const TracksPatch> patch = patchBetween(tracks_, retracked(after, touched));
   const markers::Corrections before = corrections_;
-  const Clip tracks_before = tracks_;
   QString text = what;
   if (text.isEmpty()) {
     text = tr("Correct %1 on frame %2")
@@ -758,8 +785,8 @@ void StudioDocument::correct(const std::vector<markers::Correction>& fixes, cons
                .arg(fixes.front().frame);
   }
   pushEdit(
-      text, [=, this] { applyCorrectionState(before, tracks_before); },
-      [=, this] { applyCorrectionState(after, tracks_after); });
+      text, [=, this] { applyCorrectionState(before, patch->first, patch->before); },
+      [=, this] { applyCorrectionState(after, patch->first, patch->after); });
 }
 
 bool StudioDocument::removeCorrection(std::int64_t frame, const std::string& marker) {
@@ -777,23 +804,23 @@ bool StudioDocument::removeCorrection(std::int64_t frame, const std::string& mar
           {frame - 1, marker, false, previous.values[m * 3], previous.values[m * 3 + 1]});
     }
   }
-  const Clip tracks_after = retracked(with_start, {marker});
+  const std::shared_ptr<const TracksPatch> patch =
+      patchBetween(tracks_, retracked(with_start, {marker}));
   const markers::Corrections before = corrections_;
-  const Clip tracks_before = tracks_;
   pushEdit(
       tr("Delete the correction of %1 on frame %2").arg(QString::fromStdString(marker)).arg(frame),
-      [=, this] { applyCorrectionState(before, tracks_before); },
-      [=, this] { applyCorrectionState(after, tracks_after); });
+      [=, this] { applyCorrectionState(before, patch->first, patch->before); },
+      [=, this] { applyCorrectionState(after, patch->first, patch->after); });
   return true;
 }
 
 // Corrections change the tracks in memory; Save writes both (the corrections file and the
 // tracks).
 void StudioDocument::applyCorrectionState(const markers::Corrections& corrections,
-                                          const Clip& tracks) {
+                                          std::size_t first, const std::vector<Frame>& frames) {
   corrections_ = corrections;
   corrections_edited_ = true;
-  tracks_ = tracks;
+  for (std::size_t k = 0; k < frames.size(); ++k) tracks_.frameAt(first + k) = frames[k];
   ++inputs_version_;
   invalidateDerived();
   emit correctionsChanged();

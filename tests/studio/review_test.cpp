@@ -201,6 +201,57 @@ TEST_CASE("deleting a correction gives the tracker's own result back there") {
   CHECK_FALSE(studio.window.trackPane()->deleteCorrectionAtCursor(studio.marker()));
 }
 
+TEST_CASE(
+    "corrections on several frames undo and redo one step at a time to exactly the tracks each "
+    "step left") {
+  test::TrackedStudio studio;
+  studio::StudioDocument& doc = *studio.window.document();
+  const std::vector<std::string> ids = trackMarkers(doc.tracks().channels());
+  // Every frame's values, states and confidence (an undo step keeps only the frames it changed,
+  // so what it puts back must be the whole take as it was).
+  auto same = [](const Clip& a, const Clip& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t f = 0; f < a.size(); ++f) {
+      if (a[f].time_ms != b[f].time_ms || a[f].values != b[f].values ||
+          a[f].states != b[f].states || a[f].confidence != b[f].confidence) {
+        return false;
+      }
+    }
+    return true;
+  };
+  std::vector<Clip> steps{doc.tracks()};
+  const QPointF p = markerAt(doc.tracks(), kFrame, kMarker);
+  doc.correct({{static_cast<std::int64_t>(kFrame), ids[kMarker], false, p.x() + 6.0, p.y()}});
+  steps.push_back(doc.tracks());
+  const QPointF q = markerAt(doc.tracks(), 70, kMarker + 1);
+  doc.correct({{70, ids[kMarker + 1], false, q.x(), q.y() - 5.0}});
+  steps.push_back(doc.tracks());
+  doc.correct({{10, ids[kMarker], true, 0.0, 0.0}});  // hidden
+  steps.push_back(doc.tracks());
+  REQUIRE(doc.removeCorrection(static_cast<std::int64_t>(kFrame), ids[kMarker]));
+  steps.push_back(doc.tracks());
+  for (std::size_t k = 1; k < steps.size(); ++k) {
+    INFO("step " << k);
+    CHECK_FALSE(same(steps[k], steps[k - 1]));
+  }
+  // Hidden on one frame: lost there, then filled from both sides by the gap filling.
+  CHECK(markerState(steps[3][10], kMarker) == ValueState::interpolated);
+  CHECK(markerAt(steps[1], kFrame, kMarker).x() == Approx(p.x() + 6.0).margin(1e-9));
+
+  for (std::size_t k = steps.size() - 1; k > 0; --k) {
+    doc.undoStack()->undo();
+    INFO("undone to step " << k - 1);
+    CHECK(same(doc.tracks(), steps[k - 1]));
+  }
+  CHECK(doc.corrections().empty());
+  for (std::size_t k = 1; k < steps.size(); ++k) {
+    doc.undoStack()->redo();
+    INFO("redone to step " << k);
+    CHECK(same(doc.tracks(), steps[k]));
+  }
+  CHECK(doc.corrections().size() == 2);
+}
+
 TEST_CASE("every studio edit is one undo step and the modified mark follows the stack") {
   ActiveStudio studio;
   studio::MainWindow& window = studio.window;

@@ -284,7 +284,10 @@ class StudioDocument : public QObject {
   void applyBoneScale(const std::string& bone, glm::dvec2 scale);
   void applyTakes(const pipeline::CutList& inline_cuts,
                   const std::optional<std::filesystem::path>& cut_list_file);
-  void applyCorrectionState(const markers::Corrections& corrections, const Clip& tracks);
+  // The corrections, and the tracks' frames from `first` on replaced by `frames` (an undo step
+  // keeps only the frames its re-track changed).
+  void applyCorrectionState(const markers::Corrections& corrections, std::size_t first,
+                            const std::vector<Frame>& frames);
   // The tracks with `corrections` (those of `markers` only) applied to the current tracks.
   Clip retracked(const markers::Corrections& corrections, const std::vector<std::string>& markers);
   void load(pipeline::Project project, bool modified);
