@@ -20,13 +20,20 @@
 //   - process, decoding: plain `ilme process` of 1 and D minutes (decode, detect, track, all);
 //   - studio:  a StudioDocument opens the M-minute project (not processed: the video, its frame
 //              times) and scrubs 60 positions spread over the video, decoding each frame in colour;
-//              then the same after processing (its tracks.csv and animation file loaded).
-// Prints the peak RSS of each and the ratio long / 1 min (goal: at most 1.10). Runs niced.
+//              then the same after processing (its tracks.csv loaded); then also computing what the
+//              panes show (smoothed tracks, face, bones, animation, review list) with three
+//              corrections undone and redone; then, instead of the panes, keeping a Track pass's
+//              candidates.
+//              Each studio row's last line gives its resident memory after every stage.
+// Prints the peak RSS of each, the ratio long / 1 min (goal: at most 1.10) and what each further
+// frame adds (bytes per frame). Runs niced.
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <QCoreApplication>
+#include <QUndoStack>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,6 +46,8 @@
 
 #include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/detections_csv.hpp"
+#include "ilme/media/video_source.hpp"
+#include "ilme/model/clip_csv.hpp"
 #include "ilme/studio/studio_document.hpp"
 #include "ilme/synth/capture.hpp"
 
@@ -84,6 +93,51 @@ ChildRun runChild(const std::vector<std::string>& argv, const fs::path& log) {
 int shell(const std::string& command) { return std::system(command.c_str()); }
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+// The size of an MP4's top-level box (`moov`: the file's sample tables), bytes; 0 without one.
+std::uint64_t mp4BoxBytes(const fs::path& file, const std::string& type) {
+  std::ifstream in(file, std::ios::binary);
+  const std::uint64_t file_bytes = fs::file_size(file);
+  std::uint64_t at = 0;
+  while (at + 8 <= file_bytes) {
+    unsigned char head[16];
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(reinterpret_cast<char*>(head), 8)) break;
+    std::uint64_t size = 0;
+    for (int i = 0; i < 4; ++i) size = size << 8 | head[i];
+    if (size == 1 && in.read(reinterpret_cast<char*>(head + 8), 8)) {
+      size = 0;
+      for (int i = 8; i < 16; ++i) size = size << 8 | head[i];
+    }
+    if (size == 0) size = file_bytes - at;
+    if (std::string(reinterpret_cast<char*>(head + 4), 4) == type) return size;
+    if (size < 8) break;
+    at += size;
+  }
+  return 0;
+}
+
+// The samples (packets) of each stream an MP4's header lists, e.g. "216000 video, 168750 audio".
+std::string mp4Samples(const fs::path& file) {
+  const std::string command =
+      "ffprobe -v error -show_entries stream=codec_type,nb_frames -of "
+      "csv=p=0 " +
+      quoted(file);
+  std::string text;
+  if (std::FILE* pipe = ::popen(command.c_str(), "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, pipe)) {
+      std::string l(line);
+      while (!l.empty() && (l.back() == '\n' || l.back() == '\r')) l.pop_back();
+      const auto comma = l.find(',');
+      if (comma == std::string::npos) continue;
+      if (!text.empty()) text += ", ";
+      text += l.substr(comma + 1) + " " + l.substr(0, comma);
+    }
+    ::pclose(pipe);
+  }
+  return text;
+}
 
 // The 10 s segment and its calibration, made once.
 void makeSegment(const fs::path& dir) {
@@ -143,28 +197,47 @@ fs::path segmentDetections(const fs::path& dir, const fs::path& ilme) {
 }
 
 // The segment's detections repeated for `minutes`, as the stream-copied video repeats its frames:
-// frame k * 600 + i at k * 10 s + the segment's time of frame i.
+// frame k * 600 + i has the segment's candidates of frame i, at the long video's own time of that
+// frame (each copy of the segment starts a few ms later than k * 10 s, after the sound's longer
+// end; the studio re-tracks a correction from the video and checks that the times agree).
 fs::path makeLongDetections(const fs::path& dir, const fs::path& ilme, int minutes) {
   const fs::path csv = dir / (std::to_string(minutes) + "min-detections.csv");
   if (fs::exists(csv)) return csv;
   const std::vector<ilme::markers::FrameCandidates> segment =
       ilme::markers::readDetectionsCsv(segmentDetections(dir, ilme));
-  const std::int64_t frames = static_cast<std::int64_t>(segment.size());
-  const std::int64_t segment_ms = 10000;
+  ilme::media::VideoSource video(dir / (std::to_string(minutes) + "min.mp4"));
+  const std::vector<std::int64_t>& times = video.frameTimesMs();
+  const auto frames = static_cast<std::int64_t>(segment.size());
   ilme::markers::DetectionsCsvWriter writer(csv);
-  for (int k = 0; k < minutes * 6; ++k) {
-    for (ilme::markers::FrameCandidates frame : segment) {
-      frame.frame += k * frames;
-      frame.time_ms += k * segment_ms;
-      writer.write(frame);
-    }
+  for (std::int64_t f = 0; f < static_cast<std::int64_t>(times.size()); ++f) {
+    ilme::markers::FrameCandidates frame = segment[static_cast<std::size_t>(f % frames)];
+    frame.frame = f;
+    frame.time_ms = times[static_cast<std::size_t>(f)];
+    writer.write(frame);
   }
   writer.commit();
   return csv;
 }
 
-// Child mode: open the project in a StudioDocument and scrub it.
-int studioScrub(const fs::path& project) {
+// This process's resident memory now and at its peak (MB), from /proc/self/status.
+std::pair<double, double> rssMb() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  double rss = 0.0, peak = 0.0;
+  while (in >> key) {
+    double kb = 0.0;
+    if (key == "VmRSS:" && in >> kb) rss = kb / 1024.0;
+    if (key == "VmHWM:" && in >> kb) peak = kb / 1024.0;
+  }
+  return {rss, peak};
+}
+
+// Child mode: open the project in a StudioDocument and scrub it; with `panes`, then compute what
+// the Filter, Map and Preview panes ask for (smoothed tracks, face, bones, the animation and the
+// review list), make three corrections in the middle of the take (re-tracked from the video, as
+// after a reopen) and undo and redo them; with a detections CSV, keep its candidates as a Track
+// pass in the studio does (so a drag re-tracks from memory).
+int studioScrub(const fs::path& project, bool panes, const fs::path& detections) {
   int argc = 1;
   char name[] = "long_take_bench";
   char* argv[] = {name, nullptr};
@@ -182,9 +255,48 @@ int studioScrub(const fs::path& project) {
     decoded += document.currentFrame().bgr.empty() ? 0 : 1;
   }
   const double scrub_s = std::chrono::duration<double>(Clock::now() - scrub_start).count();
-  std::printf("frames %zu, duration %.1f s, opened in %.2f s, 60 seeks in %.2f s, %lld decoded\n",
-              times.size(), duration / 1000.0, open_s, scrub_s, static_cast<long long>(decoded));
-  return decoded == 60 ? 0 : 1;
+  std::string stages;
+  // Resident memory keeps what transient copies used (the heap is not given back); the live heap
+  // (mallinfo2: bytes in use) is what the document holds after the stage.
+  auto stage = [&](const char* what) {
+    const auto [rss, peak] = rssMb();
+    const struct mallinfo2 heap = ::mallinfo2();
+    char text[128];
+    std::snprintf(text, sizeof text, "; %s: live heap %.0f MB, RSS %.0f (peak %.0f) MB", what,
+                  (heap.uordblks + heap.hblkhd) / 1048576.0, rss, peak);
+    stages += text;
+  };
+  stage("opened");
+  bool ok = decoded == 60;
+  if (panes && document.hasTracks()) {
+    ok = ok && !document.smoothedTracks().empty() && !document.face().empty() &&
+         !document.bones().empty() && document.animation() != nullptr;
+    (void)document.suspects();
+    stage("panes");
+    const auto ids = ilme::trackMarkers(document.tracks().channels());
+    const std::size_t middle = document.tracks().size() / 2;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t f = middle + k * 600;
+      const std::size_t m = 5 + k;
+      const ilme::Frame& frame = document.tracks()[f];
+      document.correct({{static_cast<std::int64_t>(f), ids[m], false, frame.values[m * 3] + 3.0,
+                         frame.values[m * 3 + 1]}});
+      (void)document.bones();
+    }
+    for (int k = 0; k < 3; ++k) document.undoStack()->undo();
+    for (int k = 0; k < 3; ++k) document.undoStack()->redo();
+    ok = ok && document.corrections().size() == 3 && !document.bones().empty();
+    stage("3 corrections, undone, redone");
+  }
+  if (!detections.empty()) {
+    document.keepCandidates(ilme::markers::readDetectionsCsv(detections));
+    ok = ok && document.keptCandidates() != nullptr;
+    stage("candidates kept");
+  }
+  std::printf("frames %zu, duration %.1f s, opened in %.2f s, 60 seeks in %.2f s, %lld decoded%s\n",
+              times.size(), duration / 1000.0, open_s, scrub_s, static_cast<long long>(decoded),
+              stages.c_str());
+  return ok ? 0 : 1;
 }
 
 std::string lastLine(const fs::path& log) {
@@ -223,7 +335,15 @@ struct Row {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 3 && std::string(argv[1]) == "--studio-scrub") return studioScrub(argv[2]);
+  if (argc >= 3 && std::string(argv[1]) == "--studio-scrub") {
+    bool panes = false;
+    fs::path detections;
+    for (int i = 3; i < argc; ++i) {
+      if (std::string(argv[i]) == "--panes") panes = true;
+      if (std::string(argv[i]) == "--candidates" && i + 1 < argc) detections = argv[++i];
+    }
+    return studioScrub(argv[2], panes, detections);
+  }
   fs::path dir = "/tmp/ilme-long-take";
   int minutes = 60;
   int decode_minutes = 3;
@@ -253,6 +373,24 @@ int main(int argc, char** argv) {
     ok = ok && run.exit_code == 0;
   };
 
+  // The files' own index (the moov box) and FFmpeg's MP4 demuxer alone opening them: what any
+  // program that reads the file needs, proportional to its samples.
+  {
+    Row row{"ffprobe -show_format (demuxer)", minutes, {}, {}};
+    for (int k = 0; k < 2; ++k) {
+      const int m = k == 0 ? 1 : minutes;
+      makeLong(dir, m);
+      const fs::path video = dir / (std::to_string(m) + "min.mp4");
+      std::printf("%dmin.mp4: %.0f MB, moov box %.2f MB, samples: %s\n", m,
+                  fs::file_size(video) / 1048576.0, mp4BoxBytes(video, "moov") / 1048576.0,
+                  mp4Samples(video).c_str());
+      const fs::path log = dir / ("ffprobe-" + std::to_string(m) + "min.log");
+      ChildRun& run = k == 0 ? row.one : row.longer;
+      run = runChild({"/usr/bin/ffprobe", "-v", "error", "-show_format", video.string()}, log);
+      report(row.what, m, run, log);
+    }
+    rows.push_back(row);
+  }
   // ilme process from detections: 1 and M minutes.
   {
     Row row{"ilme process --detections", minutes, {}, {}};
@@ -286,28 +424,44 @@ int main(int argc, char** argv) {
     }
     rows.push_back(row);
   }
-  // The studio: open and scrub 1 and M minutes, before and after processing.
-  for (int processed = 0; processed < 2; ++processed) {
-    Row row{
-        processed ? "studio, processed: open + seeks" : "studio: open + 60 seeks", minutes, {}, {}};
+  // The studio: open and scrub 1 and M minutes, before and after processing; then with what the
+  // panes compute and three corrections; then, instead, with a Track pass's candidates kept.
+  const char* studio_rows[] = {"studio: open + 60 seeks", "studio, processed: open + seeks",
+                               "studio, processed + panes, 3 fixes",
+                               "studio, processed + candidates kept"};
+  for (int kind = 0; kind < 4; ++kind) {
+    Row row{studio_rows[kind], minutes, {}, {}};
     for (int k = 0; k < 2; ++k) {
       const int m = k == 0 ? 1 : minutes;
-      const fs::path project = processed ? makeProcessedStudioProject(dir, m) : makeLong(dir, m);
+      const fs::path project = kind > 0 ? makeProcessedStudioProject(dir, m) : makeLong(dir, m);
       const fs::path log =
-          dir / ((processed ? "studio-processed-" : "studio-") + std::to_string(m) + ".log");
+          dir / ("studio-" + std::to_string(kind) + "-" + std::to_string(m) + ".log");
+      std::vector<std::string> args{self.string(), "--studio-scrub", project.string()};
+      if (kind == 2) args.push_back("--panes");
+      if (kind == 3) {
+        args.push_back("--candidates");
+        args.push_back(makeLongDetections(dir, ilme, m).string());
+      }
       ChildRun& run = k == 0 ? row.one : row.longer;
-      run = runChild({self.string(), "--studio-scrub", project.string()}, log);
+      run = runChild(args, log);
       report(row.what, m, run, log);
     }
     rows.push_back(row);
   }
 
-  std::printf("\n| run | 1 min peak RSS | longer take | its peak RSS | ratio (goal <= 1.10) |\n");
-  std::printf("|---|---|---|---|---|\n");
+  // Bytes per frame: what each further frame of the longer take adds to the peak (60 fps).
+  std::printf(
+      "\n| run | 1 min peak RSS | longer take | its peak RSS | ratio (goal <= 1.10) | bytes per "
+      "added frame |\n");
+  std::printf("|---|---|---|---|---|---|\n");
   for (const Row& row : rows) {
-    std::printf("| %s | %.0f MB | %d min | %.0f MB | %.2f |\n", row.what.c_str(),
+    const double added_frames = (row.long_minutes - 1) * 3600.0;
+    std::printf("| %s | %.1f MB | %d min | %.1f MB | %.2f | %.0f |\n", row.what.c_str(),
                 row.one.peak_rss_mb, row.long_minutes, row.longer.peak_rss_mb,
-                row.longer.peak_rss_mb / row.one.peak_rss_mb);
+                row.longer.peak_rss_mb / row.one.peak_rss_mb,
+                added_frames > 0
+                    ? (row.longer.peak_rss_mb - row.one.peak_rss_mb) * 1048576.0 / added_frames
+                    : 0.0);
   }
   return ok ? 0 : 1;
 }
