@@ -133,18 +133,17 @@ void Clip::append(Frame frame) {
                                 std::to_string(layout_.size()) + " channels");
   }
   if (!frames_.empty() && frame.time_ms <= frames_.back().time_ms) {
-    throw std::invalid_argument("clip: frame at " + std::to_string(frame.time_ms) +
-                                " ms appended after the frame at " +
-                                std::to_string(frames_.back().time_ms) +
-                                " ms; frames must be appended in increasing time");
+    throw std::invalid_argument(
+        "clip: frame at " + std::to_string(frame.time_ms) + " ms appended after the frame at " +
+        std::to_string(frames_.back().time_ms) + " ms; frames must be appended in increasing time");
   }
   frames_.push_back(std::move(frame));
 }
 
 std::optional<std::size_t> Clip::indexAtOrBefore(std::int64_t time_ms) const {
-  const auto it = std::upper_bound(
-      frames_.begin(), frames_.end(), time_ms,
-      [](std::int64_t t, const Frame& frame) { return t < frame.time_ms; });
+  const auto it =
+      std::upper_bound(frames_.begin(), frames_.end(), time_ms,
+                       [](std::int64_t t, const Frame& frame) { return t < frame.time_ms; });
   if (it == frames_.begin()) return std::nullopt;
   return static_cast<std::size_t>(it - frames_.begin()) - 1;
 }
@@ -175,11 +174,17 @@ void Clip::addFilter(std::shared_ptr<const IFilter> filter) {
 
 Clip Clip::filter() const {
   Clip out(layout_);
-  std::vector<Frame> frames = frames_;
-  for (const auto& f : filters_) {
-    std::vector<Frame> next = f->run(frames, layout_);
-    if (next.size() != frames.size()) {
-      throw std::logic_error("filter " + f->name() + " changed the frame count");
+  if (filters_.empty()) {
+    out.frames_ = frames_;
+    return out;
+  }
+  // The first filter reads this clip's frames where they are: no copy of the whole clip first (an
+  // hour at 60 fps is about 100 MB of tracks).
+  std::vector<Frame> frames;
+  for (std::size_t i = 0; i < filters_.size(); ++i) {
+    std::vector<Frame> next = filters_[i]->run(i == 0 ? frames_ : frames, layout_);
+    if (next.size() != frames_.size()) {
+      throw std::logic_error("filter " + filters_[i]->name() + " changed the frame count");
     }
     frames = std::move(next);
   }

@@ -1,5 +1,7 @@
 #include "ilme/pipeline/animate.hpp"
 
+#include <stdexcept>
+
 #include "ilme/filters/moving_average.hpp"
 #include "ilme/filters/one_euro.hpp"
 #include "ilme/model/clip_csv.hpp"
@@ -57,27 +59,38 @@ filters::FaceNormalizeOptions normalizeOptionsFor(const markers::Calibration& ca
   return options;
 }
 
+namespace {
+
+// `clip` through `filter` (none: a copy), as Clip::filter does, without copying the clip first
+// (the studio runs this on whole takes: an hour at 60 fps is about 100 MB per clip).
+Clip filtered(const Clip& clip, const IFilter* filter) {
+  if (filter == nullptr) return clip;
+  std::vector<Frame> frames = filter->run(clip.frames(), clip.channels());
+  if (frames.size() != clip.size()) {
+    throw std::logic_error("filter " + filter->name() + " changed the frame count");
+  }
+  Clip out(clip.channels());
+  out.reserve(frames.size());
+  for (Frame& frame : frames) out.append(std::move(frame));
+  return out;
+}
+
+}  // namespace
+
 Clip smoothTracks(const Clip& tracks, const MarkerFilterSettings& smoothing) {
   if (tracks.empty()) return tracks;
-  Clip chain = tracks;
-  if (auto filter = markerSmoothingFilter(smoothing, tracks.channels())) chain.addFilter(filter);
-  return chain.filter();
+  return filtered(tracks, markerSmoothingFilter(smoothing, tracks.channels()).get());
 }
 
 FaceAnimation animateTracks(const Clip& tracks, const markers::Calibration& calibration,
                             const MarkerFilterSettings& smoothing, const rig::RigProfile& rig,
                             const Clip* head) {
   FaceAnimation out;
-  Clip chain = tracks;
-  if (auto filter = markerSmoothingFilter(smoothing, tracks.channels())) {
-    out.smoothing = filter->name();
-    chain.addFilter(filter);
-  }
-  out.smoothed = chain.filter();
-  Clip normalize = out.smoothed;
-  normalize.addFilter(
-      std::make_shared<filters::FaceNormalizeFilter>(normalizeOptionsFor(calibration)));
-  out.face = normalize.filter();
+  const auto filter = markerSmoothingFilter(smoothing, tracks.channels());
+  if (filter) out.smoothing = filter->name();
+  out.smoothed = filtered(tracks, filter.get());
+  const filters::FaceNormalizeFilter normalize(normalizeOptionsFor(calibration));
+  out.face = filtered(out.smoothed, &normalize);
   out.mapped = rig::mapToBones(rig, out.face, head);
   return out;
 }
