@@ -11,13 +11,14 @@
 //   lost             share of frames where the marker is truly visible but reported `lost`
 // Speed: tracking alone (detections in memory) and reading the detections CSV + tracking, fps.
 //
-// Usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] [--hazards normal|hard]
-//                    [--corrections] [--misses] [--tune NAME=VALUE] [--one-direction]
-//   defaults 3 seeds, 100 s = 3000 frames each; --stress renders poorer conditions (3x wobble,
-//   twice the noise, brighter skin, uneven light); --hazards renders footage the tracker was not
-//   tuned to (issue 11: teeth rows, tucks behind the teeth, rectangular tape, glints, placement
-//   off the template; synth::applyHazardPreset). A capture whose automatic calibration fails is
-//   reported and skipped.
+// Usage: track_bench [--seeds N] [--seed FIRST] [--duration S] [--fresh] [--stress]
+//                    [--hazards normal|hard] [--corrections] [--misses] [--tune NAME=VALUE]
+//                    [--one-direction]
+//   defaults 3 seeds from seed 1 (--seed 4 --seeds 3: seeds 4, 5, 6), 100 s = 3000 frames each;
+//   --stress renders poorer conditions (3x wobble, twice the noise, brighter skin, uneven light);
+//   --hazards renders footage the tracker was not tuned to (issue 11: teeth rows, tucks behind the
+//   teeth, rectangular tape, glints, placement off the template; synth::applyHazardPreset). A
+//   capture whose automatic calibration fails is reported and skipped.
 #include <QFile>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -192,6 +193,7 @@ void printTable(const char* title, const std::vector<std::string>& ids,
 
 int main(int argc, char** argv) {
   int seeds = 3;
+  int first_seed = 1;  // --seed: the first seed, for captures other than the default ones
   double duration_s = 100.0;
   bool fresh = false;
   bool stress = false;
@@ -204,6 +206,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
       seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
+      first_seed = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
       duration_s = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--fresh"))
@@ -231,10 +235,11 @@ int main(int argc, char** argv) {
       hazards_word = argv[++i];
       hazards = *synth::hazardsFromString(hazards_word);
     } else {
-      std::fprintf(stderr,
-                   "usage: track_bench [--seeds N] [--duration S] [--fresh] [--stress] "
-                   "[--hazards none|normal|hard] [--corrections] [--misses] [--tune NAME=VALUE] "
-                   "[--one-direction]\n");
+      std::fprintf(
+          stderr,
+          "usage: track_bench [--seeds N] [--seed FIRST] [--duration S] [--fresh] [--stress] "
+          "[--hazards none|normal|hard] [--corrections] [--misses] [--tune NAME=VALUE] "
+          "[--one-direction]\n");
       return 2;
     }
   }
@@ -248,18 +253,19 @@ int main(int argc, char** argv) {
     bench::CorrectionRun corrected_total;
     double retrack_10s_seconds = -1.0, retrack_10s_cached_seconds = -1.0;
     int calibration_failures = 0;
-    for (int seed = 1; seed <= seeds; ++seed) {
+    for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
       char name[64];
       // The names carry the generator's and the detector's revisions, so a cache made by an
       // older build is not scored as if this one had made it ("-v2": hazards vignetting before
-      // the clip; "d2": saturated-core centre only on a plateau it is pulled off).
+      // the clip; "d2": saturated-core centre only on a plateau it is pulled off; "d3": that
+      // plateau judged against the region's bright part, not against teeth merged into it).
       std::snprintf(name, sizeof name, "seed%d-%gs%s%s%s%s", seed, duration_s,
                     stress ? "-stress" : "", hazards == synth::Hazards::none ? "" : "-hazards-",
                     hazards == synth::Hazards::none ? "" : hazards_word.c_str(),
                     hazards == synth::Hazards::none ? "" : "-v2");
       const fs::path dir = root / name;
       const fs::path video = dir / "capture.mp4";
-      const fs::path detections = dir / "detections-d2.csv";
+      const fs::path detections = dir / "detections-d3.csv";
       if (fresh || !fs::exists(dir / "truth" / "markers.csv") || !fs::exists(video)) {
         synth::CaptureOptions capture;
         capture.seed = static_cast<std::uint64_t>(seed);
@@ -386,9 +392,9 @@ int main(int argc, char** argv) {
     }
     char title[160];
     std::snprintf(title, sizeof title,
-                  "Optimal method (default), %d seeds x %g s 1280x720 @ 30 fps%s%s%s, %lld frames "
-                  "(%d calibrations failed):",
-                  seeds, duration_s, stress ? " (stress: wobble, noise, light)" : "",
+                  "Optimal method (default), %d seeds (from %d) x %g s 1280x720 @ 30 fps%s%s%s, "
+                  "%lld frames (%d calibrations failed):",
+                  seeds, first_seed, duration_s, stress ? " (stress: wobble, noise, light)" : "",
                   hazards == synth::Hazards::none ? "" : ", hazards ",
                   hazards == synth::Hazards::none ? "" : hazards_word.c_str(),
                   static_cast<long long>(tracked_frames), calibration_failures);

@@ -1,6 +1,7 @@
 #include "ilme/markers/detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -15,39 +16,107 @@ constexpr int kCoreDepth = 16;   // a plateau's core: the pixels within this man
 // and the full centre, from more pixels, is the more precise; a tooth or glint merged into the
 // region pulls the full centre by several pixels and the core, on the tape alone, stays.
 constexpr double kCorePullPx = 0.6;
+// A dim plateau (coreCentreOf): a histogram window this many levels wide holding at least this
+// share of the region's pixels and twice the window above it, at least kPlateauGap levels under
+// the region's peak; the core's floor lies kNoiseMargin above it (about 1.5 sigma of the hard
+// captures' noise, 5 levels).
+constexpr int kModeWidth = 10;
+constexpr double kModeShare = 0.12;
+constexpr int kPlateauGap = 30;
+constexpr int kNoiseMargin = 8;
+// ... and at least this share of the peak: teeth are lit by the phone's light as the tape is (150
+// to 200 under tape at 230 to 255 on the hard captures); the dim tail of a smeared piece lies
+// lower.
+constexpr double kModeLumaRatio = 0.6;
 
-// The centre of a saturated region's core (the mask pixels within kCoreDepth of the peak),
-// weight luma - (peak - kCoreDepth), in image pixel indices, when the region holds a real
-// clipped plateau and the core lies more than pull_px from `full`, the region's full weighted
-// centre (something merged into the region pulls it); false otherwise. No real plateau: fewer
-// than 10 core pixels at >= kSaturated, or under 10 % of the region (a few noisy pixels touching
-// 250 on unsaturated tape, or a dimmed tape whose brightness merely grades up to 250: its "core"
-// would be the brighter side of a slope, not the tape's middle). (A floor at the clip level,
-// 249, would keep the brightest teeth out of the core, but a tape piece dimmed by vignetting to
-// about 255 clips on its brighter side only, and that floor puts its centre there, 3 to 4 px
-// off; keeping only the core's connected part that clips most did not help either: measured on
-// the hard hazard captures, bench/README.md.)
+// The centre of a region's core, weight luma - floor over the mask pixels brighter than the
+// floor, in image pixel indices, when it lies more than pull_px from `full`, the region's full
+// weighted centre (something dimmer merged into the region pulls it); false otherwise (the full
+// centre stands). The core is, by the first that applies:
+//  1. above a dim plateau: tape merged with a tooth (an opaque, flat, dimmer blob: luma 150..200
+//     on the hard captures, with the tape's top at 230..255) shows as a flat level in the
+//     region's histogram: a window of kModeWidth levels holding at least kModeShare of its
+//     pixels and at least twice the window above it, at least kPlateauGap under the peak and at
+//     least kModeLumaRatio of it. The floor is kNoiseMargin above the brightest such window, so
+//     every tooth (there may be two at different levels) stays out and the tape, with the part
+//     of it that lies over the tooth, stays in; the pixels over it must be at least kModeShare
+//     of the region too. A lone piece has no such level under its top: its rim, a slope across
+//     it (uneven light) or a smear (motion, slowing: brighter at one end) grade evenly up to its
+//     brightest pixels, and its full centre is the right one.
+//  2. a clipped plateau's core, the pixels within kCoreDepth of the peak, when the region holds a
+//     real plateau: at least 10 pixels at >= kSaturated and 10 % of the region (fewer: a few
+//     noisy pixels touching 250 on unsaturated tape, or a dimmed tape whose brightness merely
+//     grades up to 250: its "core" would be the brighter side of a slope, not the tape's
+//     middle).
+// Measured on the hard bench captures (bench/README.md): the wrong lower-lip frames were tape
+// merged with one or two teeth, whose area hid the plateau (17 to 39 pixels, under 10 % of a
+// region of 340 to 400) or whose tape did not clip at all (seed 4). (A floor at the clip level, 249, would
+// keep the brightest teeth out of the core, but a tape piece dimmed by vignetting to about 255
+// clips on its brighter side only, and that floor puts its centre there, 3 to 4 px off; keeping
+// only the core's connected part that clips most did not help either.)
 bool coreCentreOf(const cv::Mat& src, const cv::Mat& mask, const cv::Rect& box, cv::Point origin,
-                  int peak, std::int64_t count, const Candidate& full, double pull_px,
-                  Candidate& c) {
-  const int floor_luma = peak - kCoreDepth;
-  double w_sum = 0.0, wx = 0.0, wy = 0.0;
-  std::int64_t plateau = 0;
+                  int peak, const Candidate& full, double pull_px, Candidate& c) {
+  std::array<std::int64_t, 257> histogram{};
+  std::int64_t count = 0, plateau = 0;
   for (int y = 0; y < box.height; ++y) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
     const std::uint8_t* l = src.ptr<std::uint8_t>(box.y + y) + box.x;
     for (int x = 0; x < box.width; ++x) {
-      if (m[x] == 0 || l[x] <= floor_luma) continue;
+      if (m[x] == 0) continue;
+      ++histogram[l[x]];
+      ++count;
       if (l[x] >= kSaturated) ++plateau;
-      const double w = l[x] - floor_luma;
-      w_sum += w;
-      wx += w * (origin.x + box.x + x);
-      wy += w * (origin.y + box.y + y);
     }
   }
-  if (plateau < 10 || 10 * plateau < count || w_sum <= 0.0) return false;
-  c.x = wx / w_sum;  // image pixel indices
-  c.y = wy / w_sum;
+  // 1. The brightest dim mode (window [v, v + kModeWidth)), at least kPlateauGap under the peak.
+  int floor_luma = -1;
+  std::int64_t window = 0;
+  const int lowest = static_cast<int>(std::ceil(kModeLumaRatio * peak));
+  for (int v = 0; v + kModeWidth <= peak - kPlateauGap + 1; ++v) {
+    if (v == 0) {
+      for (int k = 0; k < kModeWidth; ++k) window += histogram[k];
+    } else {
+      window += histogram[v + kModeWidth - 1] - histogram[v - 1];
+    }
+    // A flat level ends in a drop: the window above holds at most half as many.
+    std::int64_t above = 0;
+    for (int k = v + kModeWidth; k < std::min(256, v + 2 * kModeWidth); ++k) above += histogram[k];
+    if (v >= lowest && static_cast<double>(window) >= kModeShare * static_cast<double>(count) &&
+        2 * above <= window) {
+      floor_luma = v + kModeWidth - 1 + kNoiseMargin;
+    }
+  }
+  // The weighted centre of the pixels over `floor`, and how many they are.
+  auto centreOver = [&](int floor) {
+    double w_sum = 0.0, wx = 0.0, wy = 0.0;
+    std::int64_t core = 0;
+    for (int y = 0; y < box.height; ++y) {
+      const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+      const std::uint8_t* l = src.ptr<std::uint8_t>(box.y + y) + box.x;
+      for (int x = 0; x < box.width; ++x) {
+        if (m[x] == 0 || l[x] <= floor) continue;
+        const double w = l[x] - floor;
+        ++core;
+        w_sum += w;
+        wx += w * (origin.x + box.x + x);
+        wy += w * (origin.y + box.y + y);
+      }
+    }
+    if (w_sum > 0.0) {
+      c.x = wx / w_sum;  // image pixel indices
+      c.y = wy / w_sum;
+    }
+    return w_sum > 0.0 ? core : std::int64_t{0};
+  };
+  // Above a dim plateau, the core must itself be a mode's worth of the region: the brighter end
+  // of a piece smeared unevenly by motion is a few pixels over a broad top, not tape.
+  bool found =
+      floor_luma >= 0 && peak - floor_luma >= kCoreDepth &&
+      static_cast<double>(centreOver(floor_luma)) >= kModeShare * static_cast<double>(count);
+  if (!found && peak >= kSaturated && plateau >= 10 && 10 * plateau >= count) {
+    found = centreOver(peak - kCoreDepth) > 0;  // 2. a real clipped plateau
+  }
+  if (!found) return false;
   return std::hypot(c.x - full.x, c.y - full.y) > pull_px;
 }
 }  // namespace
@@ -299,10 +368,10 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
         c.y = area.y + sum_y / count;
       }
       Candidate core;
-      // Tape saturates, teeth and skin glints do not: a region with a clipped plateau whose full
-      // centre is pulled off it (a tooth merged with the lower lip's tape) is centred on the core.
-      if (options_.centre == CentreMethod::kSaturatedCore && peak >= kSaturated &&
-          coreCentreOf(src, mask_, box, area.tl(), peak, count, c, pull_px, core)) {
+      // A region whose full centre is pulled off its bright core (a tooth merged with the lower
+      // lip's tape) is centred on the core.
+      if (options_.centre == CentreMethod::kSaturatedCore &&
+          coreCentreOf(src, mask_, box, area.tl(), peak, c, pull_px, core)) {
         c.x = core.x;
         c.y = core.y;
       }

@@ -388,3 +388,96 @@ TEST_CASE("a lone clipped tape piece keeps its full intensity-weighted centre") 
   CHECK(found[0].x == Approx(cx).margin(0.05));
   CHECK(found[0].y == Approx(cy).margin(0.05));
 }
+
+namespace {
+
+// The share of pixel (i, j) covered by an axis-aligned square of half side `half` centred at
+// (cx, cy), from 8x8 sub-samples.
+double squareCoverage(int i, int j, double cx, double cy, double half) {
+  int inside = 0;
+  for (int a = 0; a < 8; ++a) {
+    for (int b = 0; b < 8; ++b) {
+      const double x = i + (a + 0.5) / 8.0, y = j + (b + 0.5) / 8.0;
+      if (std::abs(x - cx) <= half && std::abs(y - cy) <= half) ++inside;
+    }
+  }
+  return inside / 64.0;
+}
+
+// Adds `amount` times the square's coverage to every pixel, clipped at 255 (tape's light adds
+// to whatever lies under it).
+void addSquare(cv::Mat& luma, double cx, double cy, double half, double amount) {
+  for (int j = static_cast<int>(cy - half) - 2; j <= static_cast<int>(cy + half) + 2; ++j) {
+    for (int i = static_cast<int>(cx - half) - 2; i <= static_cast<int>(cx + half) + 2; ++i) {
+      const double c = squareCoverage(i, j, cx, cy, half);
+      if (c <= 0.0) continue;
+      auto& p = luma.at<std::uint8_t>(j, i);
+      p = static_cast<std::uint8_t>(std::lround(std::min(255.0, p + amount * c)));
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("teeth merged with tape that does not clip do not pull the tape's centre") {
+  // The hard captures' lower lip: a tape square (9 px, its top at 235, nowhere clipped) with two
+  // teeth (opaque, luma 195 and 170, 10 x 5 px) touching its top corners: one region, no
+  // saturated plateau. The teeth's flat levels lie under the tape's top; the tape's centre is
+  // that of the pixels above them.
+  cv::Mat luma = plainFrame();
+  const double cx = 300.3, cy = 300.0;
+  cv::rectangle(luma, cv::Rect(288, 290, 10, 5), cv::Scalar(195), cv::FILLED);
+  cv::rectangle(luma, cv::Rect(303, 290, 10, 5), cv::Scalar(170), cv::FILLED);
+  addSquare(luma, cx, cy, 4.5, 155.0);
+  const cv::Point2d full = weightedCentre(luma, 100);
+  REQUIRE(std::hypot(full.x - cx, full.y - cy) > 3.0);  // what the full centre would give
+
+  MarkerDetector detector(globalAt(100));
+  const std::vector<Candidate> found = detector.detect(luma);
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].peak_luma < 250);
+  CHECK(found[0].area_px2 > 2.0 * 81.0);
+  CHECK(found[0].x == Approx(cx).margin(0.5));
+  CHECK(found[0].y == Approx(cy).margin(0.5));
+}
+
+TEST_CASE("a lone piece smeared unevenly by motion keeps its full intensity-weighted centre") {
+  // A tape square moving down and slowing over the exposure (positions y0 + 14 (1 - (1 - s)^2)
+  // for s evenly spread in [0, 1)): its light piles up at the slow end, a ramp up to about 240
+  // with no flat level under its top. The full weighted centre is the mean of its positions (the
+  // truth a tracker wants); the bright end's centre would lie several pixels down.
+  cv::Mat luma = plainFrame();
+  const double cx = 400.4, y0 = 200.2;
+  const int samples = 200;
+  std::vector<double> sums(static_cast<std::size_t>(luma.rows) * luma.cols, 0.0);
+  for (int k = 0; k < samples; ++k) {
+    const double s = (k + 0.5) / samples;
+    const double y = y0 + 14.0 * (1.0 - (1.0 - s) * (1.0 - s));
+    for (int j = static_cast<int>(y) - 7; j <= static_cast<int>(y) + 7; ++j) {
+      for (int i = static_cast<int>(cx) - 7; i <= static_cast<int>(cx) + 7; ++i) {
+        sums[static_cast<std::size_t>(j) * luma.cols + i] +=
+            squareCoverage(i, j, cx, y, 4.5) * 200.0 / samples;
+      }
+    }
+  }
+  std::mt19937 random(11);
+  std::normal_distribution<double> noise(0.0, 4.0);  // sensor noise, as on the hard captures
+  for (int j = 0; j < luma.rows; ++j) {
+    for (int i = 0; i < luma.cols; ++i) {
+      const double l = 80.0 + sums[static_cast<std::size_t>(j) * luma.cols + i] + noise(random);
+      luma.at<std::uint8_t>(j, i) = static_cast<std::uint8_t>(std::lround(std::min(255.0, l)));
+    }
+  }
+  double peak = 0.0;
+  for (int j = 0; j < luma.rows; ++j) {
+    for (int i = 0; i < luma.cols; ++i) peak = std::max<double>(peak, luma.at<std::uint8_t>(j, i));
+  }
+  REQUIRE(peak < 250.0);
+  const cv::Point2d full = weightedCentre(luma, 100);
+
+  MarkerDetector detector(globalAt(100));
+  const std::vector<Candidate> found = detector.detect(luma);
+  REQUIRE(found.size() == 1);
+  CHECK(found[0].x == Approx(full.x).margin(1e-9));
+  CHECK(found[0].y == Approx(full.y).margin(1e-9));
+}

@@ -4,8 +4,12 @@
 // confidence column.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
 
+#include "ilme/markers/calibrate_video.hpp"
 #include "ilme/markers/calibration.hpp"
+#include "ilme/markers/detector.hpp"
 #include "ilme/markers/tracker.hpp"
 #include "ilme/model/clip_csv.hpp"
 #include "marker_fixtures.hpp"
@@ -245,4 +249,123 @@ TEST_CASE("the lower lip's tape merged with a tooth is still found, with less co
   candidates[lower].peak_luma = 230;
   const auto& obs = tracker.update(frameOf(frame, candidates));
   CHECK_FALSE(obs[lower].found);
+}
+
+namespace {
+
+// A 1280x720 frame the detector sees: skin (luma 90, noise sigma 3), every marker a square of
+// tape (9 px) whose light adds to what lies under it, clipped at 255; the lower lip's tape
+// dimmer (its top at 235: a fast jaw smears it, it does not clip). Expressions as
+// handMadeCalibration's (min: 8 % toward the control marker, max: 12 % out and the mouth open),
+// `jaw` opens the mouth further (lower lip and chin down by 0.2 x jaw face units). With `teeth`,
+// two lower teeth (opaque, luma 205 and 185, 12 x 6 px) touch the lower lip's tape at its top
+// corners and merge with it into one region. `lip` gets the lower lip's true centre.
+cv::Mat tapeFace(const MarkerLayout& layout, const Similarity2d& t, Expression expression,
+                 double jaw, bool teeth, unsigned seed, Point2d* lip = nullptr) {
+  cv::Mat luma(720, 1280, CV_8UC1, cv::Scalar(90));
+  std::vector<std::pair<Point2d, double>> tape;  // centre, added light
+  for (const auto& m : layout.markers) {
+    double x = m.neutral_x, y = m.neutral_y;
+    if (expression == Expression::min) {
+      x *= 0.92;
+      y *= 0.92;
+    } else if (expression == Expression::max) {
+      x *= 1.12;
+      y *= 1.12;
+      if (m.id == "lip_lower" || m.id == "chin") y += 0.15;
+    }
+    if (m.id == "lip_lower" || m.id == "chin") y += 0.2 * jaw;
+    const Point2d p = t.apply({x, y});
+    const bool lower = m.id == "lip_lower";
+    if (lower && lip) *lip = p;
+    if (lower && teeth) {
+      cv::rectangle(luma, cv::Rect(cvRound(p.x - 4.5) - 11, cvRound(p.y - 4.5) - 6, 12, 6),
+                    cv::Scalar(205), cv::FILLED);
+      cv::rectangle(luma, cv::Rect(cvRound(p.x + 4.5) - 1, cvRound(p.y - 4.5) - 6, 12, 6),
+                    cv::Scalar(185), cv::FILLED);
+    }
+    tape.push_back({p, lower ? 145.0 : 250.0});
+  }
+  for (const auto& [p, add] : tape) {
+    for (int j = static_cast<int>(p.y) - 7; j <= static_cast<int>(p.y) + 7; ++j) {
+      for (int i = static_cast<int>(p.x) - 7; i <= static_cast<int>(p.x) + 7; ++i) {
+        // The pixel's share covered by the square, from 8x8 sub-samples.
+        int inside = 0;
+        for (int a = 0; a < 8; ++a) {
+          for (int b = 0; b < 8; ++b) {
+            inside += std::abs(i + (a + 0.5) / 8.0 - p.x) <= 4.5 &&
+                      std::abs(j + (b + 0.5) / 8.0 - p.y) <= 4.5;
+          }
+        }
+        auto& v = luma.at<std::uint8_t>(j, i);
+        v = static_cast<std::uint8_t>(std::lround(std::min(255.0, v + add * inside / 64.0)));
+      }
+    }
+  }
+  std::mt19937 random(seed);
+  std::normal_distribution<double> noise(0.0, 3.0);
+  for (int j = 0; j < luma.rows; ++j) {
+    for (auto* v = luma.ptr<std::uint8_t>(j); v != luma.ptr<std::uint8_t>(j) + luma.cols; ++v) {
+      *v = static_cast<std::uint8_t>(std::clamp(std::lround(*v + noise(random)), 0L, 255L));
+    }
+  }
+  return luma;
+}
+
+}  // namespace
+
+TEST_CASE("a lower lip merged with two teeth keeps its true centre within 3 px, or is lost") {
+  // Detection and tracking together, against the tape's true centre: the jaw opens for 30
+  // frames; in 15 of them the lower teeth touch the lip's dim tape (it clips only where it lies
+  // over a tooth's corner) and make one region with it, whose full intensity-weighted centre lies
+  // over 3 px toward them.
+  const MarkerLayout layout = test::thesisLayout();
+  const Similarity2d t = placement(300, 0, false, 640, 200);
+  MarkerDetector detector;
+  CalibrationInput input;
+  input.layout = layout;
+  input.video_width = 1280;
+  input.video_height = 720;
+  input.video_file = "synthetic";
+  input.threshold_parameters = detectorParameters(detector.options());
+  for (Expression e : kExpressions) {
+    input.frames[static_cast<std::size_t>(e)] = {
+        1000 * static_cast<int>(e), detector.detect(tapeFace(layout, t, e, 0.0, false, 1))};
+  }
+  Tracker tracker(calibrate(input));
+  const std::size_t lower = layout.indexOf("lip_lower");
+  const double lip_area = tracker.calibration().marker(Expression::neutral, lower).area_px2;
+  DetectorOptions full_centre;
+  full_centre.centre = CentreMethod::kIntensityWeighted;
+  MarkerDetector full(full_centre);
+  int merged_found = 0;
+  for (int f = 0; f < 30; ++f) {
+    INFO("frame " << f);
+    const bool teeth = f >= 10 && f < 25;
+    Point2d truth;
+    const cv::Mat luma = tapeFace(layout, t, Expression::neutral, 0.01 * f, teeth, 100 + f, &truth);
+    const std::vector<Candidate> candidates = detector.detect(luma);
+    const auto& obs = tracker.update(FrameCandidates{f, 33 * f, candidates});
+    if (!teeth) {
+      REQUIRE(obs[lower].found);
+      CHECK(std::hypot(obs[lower].x - truth.x, obs[lower].y - truth.y) < 1.0);
+      continue;
+    }
+    // The situation is the hard captures': one region, over twice the tape's area, whose full
+    // centre is pulled more than 3 px off.
+    const auto nearest = [&](const std::vector<Candidate>& cs) {
+      return *std::min_element(cs.begin(), cs.end(), [&](const Candidate& a, const Candidate& b) {
+        return std::hypot(a.x - truth.x, a.y - truth.y) < std::hypot(b.x - truth.x, b.y - truth.y);
+      });
+    };
+    const Candidate pulled = nearest(full.detect(luma));
+    REQUIRE(pulled.area_px2 > 2.0 * lip_area);
+    REQUIRE(std::hypot(pulled.x - truth.x, pulled.y - truth.y) > 3.0);
+    if (obs[lower].found) {
+      ++merged_found;
+      CHECK(std::hypot(obs[lower].x - truth.x, obs[lower].y - truth.y) <= 3.0);
+    }
+  }
+  // Kept through the merge, not hidden as lost.
+  CHECK(merged_found >= 10);
 }

@@ -19,7 +19,8 @@
 // centre is (0.5, 0.5), so subtract 0.5 to index pixels (OpenCV's convention). The default centre
 // is intensity weighted: sum(w * p) / sum(w) over the region's pixels p with
 // w = luma(p) - threshold(p), so the faint rim counts little and the result is sub-pixel; a
-// region that saturates (tape) is centred on its saturated core (CentreMethod). The
+// region whose bright core is pulled off by something dimmer merged into it (tape beside teeth)
+// is centred on that core (CentreMethod). The
 // thesis's position (the centre of the region's rightmost pixel column, and the middle of its
 // rows) is an option.
 //
@@ -46,13 +47,17 @@ enum class ThresholdMode {
 enum class CentreMethod {
   kIntensityWeighted,  // sub-pixel, weight luma - threshold (default)
   kThesis,             // the thesis's: largest x of the region, middle of its rows
-  kSaturatedCore,      // default: intensity weighted, but a region holding a clipped plateau
-                       // (at least 10 pixels and 10 % of it at luma >= 250: retro-reflective tape)
-                       // whose weighted centre lies more than 0.6 px (720p, scaled) off the
-                       // plateau's is centred on its pixels within 16 levels of the peak and at
-                       // least 250, weight luma - floor: teeth (luma 150..245) merged with the
-                       // tape beside them do not pull its centre, and a lone piece keeps the
-                       // full centre
+  kSaturatedCore,      // default: intensity weighted, but a region whose weighted centre lies
+                       // more than 0.6 px (720p, scaled) off its core's is centred on the core,
+                       // weight luma - floor. The core: the pixels above a dim flat level (a
+                       // histogram window of 10 levels holding 12 % of the region and twice the
+                       // window above it, 30 levels or more under the peak and at least 0.6 of
+                       // it: a tooth merged with the tape beside it), the floor 8 levels over
+                       // that window, when the core is 12 % of the region or more; else, in a
+                       // region with a clipped plateau (at least 10 pixels and 10 % of it at
+                       // luma >= 250), the pixels within 16 levels of the peak. Teeth merged
+                       // with the lower lip's tape do not pull its centre, clipped or not, and a
+                       // lone piece (a slope, a smear) keeps the full centre
 };
 
 // A rectangle of the image, pixels, origin top-left. Parts outside the image are ignored.
