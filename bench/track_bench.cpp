@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -204,11 +205,18 @@ int main(int argc, char** argv) {
   std::string hazards_word = "none";
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
-      seeds = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seed") && i + 1 < argc)
-      first_seed = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
+    if ((!std::strcmp(argv[i], "--seeds") || !std::strcmp(argv[i], "--seed")) && i + 1 < argc) {
+      // A count or a first seed: a whole number, at least 1 (a typo must not score seed 0).
+      const char* flag = argv[i];
+      char* end = nullptr;
+      const long value = std::strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || value < 1 || value > 1000000) {
+        std::fprintf(stderr, "track_bench: %s %s: give a whole number from 1 (e.g. %s 4)\n", flag,
+                     argv[i], flag);
+        return 2;
+      }
+      (!std::strcmp(flag, "--seeds") ? seeds : first_seed) = static_cast<int>(value);
+    } else if (!std::strcmp(argv[i], "--duration") && i + 1 < argc)
       duration_s = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--fresh"))
       fresh = true;
@@ -390,7 +398,7 @@ int main(int argc, char** argv) {
           pct(lip.lost_visible, lip.visible).c_str(),
           all.right ? std::sqrt(all.sum_sq / double(all.right)) : 0.0);
     }
-    char title[160];
+    char title[224];
     std::snprintf(title, sizeof title,
                   "Optimal method (default), %d seeds (from %d) x %g s 1280x720 @ 30 fps%s%s%s, "
                   "%lld frames (%d calibrations failed):",
