@@ -4,29 +4,76 @@
 #   scripts/fuzz.sh SECONDS [TARGET...]   run each target (default: all) for SECONDS
 #   scripts/fuzz.sh --replay [TARGET...]   run each target once over its seeds and regression
 #                                          inputs (fuzz/corpus, fuzz/regressions), no fuzzing
-#   scripts/fuzz.sh --counts               print the executions so far per target
+#   scripts/fuzz.sh --counts               print the executions so far per target (fuzz/ledger.tsv)
 # Builds with Debian's clang 14 into build-fuzz/ (ILME_FUZZ_DIR overrides). Each target's corpus
 # grows in build-fuzz/corpus/NAME; a crash, leak, timeout or out-of-memory input is saved in
-# build-fuzz/artifacts/NAME/ and makes the script exit 1 once every target has run. The
-# executions of every run are added to build-fuzz/counts.tsv.
+# build-fuzz/artifacts/NAME/ and makes the script exit 1 once every target has run. Every run's
+# executions, seconds and findings are added to fuzz/ledger.tsv under the commit fuzzed and the
+# day (UTC): commit the ledger with your work, so counts add up across machines.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 work="${ILME_FUZZ_DIR:-$root/build-fuzz}"
-counts="$work/counts.tsv"
+ledger="$root/fuzz/ledger.tsv"
+goal=10000000  # executions per target with no finding (issue 16)
 
-usage() { sed -n '2,11p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+
+# The commit whose readers are fuzzed; "+" when the readers or targets differ from it.
+fuzzed_commit() {
+  local commit
+  commit="$(git -C "$root" rev-parse --short=12 HEAD 2>/dev/null || echo unknown)"
+  if ! git -C "$root" diff --quiet HEAD -- src include fuzz ':(exclude)fuzz/ledger.tsv' \
+      2>/dev/null; then
+    commit="$commit+"
+  fi
+  echo "$commit"
+}
+
+# Adds one run to the ledger: runs of the same target, commit and day share a row. The ledger is
+# rewritten through a temporary file and renamed, so an interrupted write leaves the old one.
+add_to_ledger() {
+  local target="$1" execs="$2" secs="$3" findings="$4" commit day tmp
+  commit="$(fuzzed_commit)"
+  day="$(date -u +%F)"
+  tmp="$ledger.tmp-$$"
+  {
+    if [ -f "$ledger" ]; then cat "$ledger"; else
+      printf "# Fuzzing ledger (scripts/fuzz.sh): one row per target, commit fuzzed and day (UTC).\n"
+      printf "# commit: git HEAD when fuzzed, + when its readers had uncommitted changes.\n"
+      printf "target\texecutions\tseconds\tfindings\tcommit\tdate\n"
+    fi
+  } | awk -F'\t' -v OFS='\t' -v t="$target" -v e="$execs" -v s="$secs" -v f="$findings" \
+        -v c="$commit" -v d="$day" '
+      /^#/ || $1 == "target" { print; next }
+      $1 == t && $5 == c && $6 == d {
+        $2 = sprintf("%.0f", $2 + e); $3 = sprintf("%.0f", $3 + s); $4 += f; done = 1 }
+      { print }
+      END { if (!done) print t, e, s, f, c, d }' >"$tmp"
+  mv "$tmp" "$ledger"
+}
 
 print_counts() {
-  if [ ! -f "$counts" ]; then
-    echo "fuzz: no runs recorded in $counts yet"
+  if [ ! -f "$ledger" ]; then
+    echo "fuzz: no runs recorded in $ledger yet"
     return
   fi
-  awk -F'\t' '{ runs[$1] += 1; execs[$1] += $2; secs[$1] += $3; bad[$1] += $4 }
+  awk -F'\t' -v goal="$goal" '
+    /^#/ || $1 == "target" { next }
+    { execs[$1] += $2; secs[$1] += $3; bad[$1] += $4; rows[$1] += 1
+      if ($6 >= last[$1]) { last[$1] = $6; commit[$1] = $5 } }
     END {
-      printf "%-20s %6s %14s %10s %10s %9s\n", "target", "runs", "executions", "seconds", "exec/s", "findings"
-      for (t in execs) printf "%-20s %6d %14d %10d %10d %9d\n", t, runs[t], execs[t], secs[t],
-        (secs[t] > 0 ? execs[t] / secs[t] : 0), bad[t]
-    }' "$counts" | (read -r header; echo "$header"; sort)
+      printf "%-18s %13s %9s %8s %8s  %-10s %s\n", "target", "executions", "seconds", "exec/s",
+        "findings", "last day", "last commit"
+      for (t in execs) {
+        # %.0f, not %d: the %d of mawk stops at 2^31 - 1.
+        printf "%-18s %13.0f %9.0f %8.0f %8d  %-10s %s\n", t, execs[t], secs[t],
+          (secs[t] > 0 ? execs[t] / secs[t] : 0), bad[t], last[t], commit[t] | "sort"
+        if (execs[t] >= goal) reached += 1
+        total += execs[t]; n += 1
+      }
+      close("sort")
+      printf "%.0f executions in all; %d of %d targets at %.0f or more\n", total, reached, n, goal
+    }' "$ledger"
 }
 
 mode=fuzz
@@ -123,9 +170,11 @@ for t in "${targets[@]}"; do
     execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)"
     execs="${execs:-0}"
     elapsed=$(( $(date +%s) - started ))
-    printf "%s\t%s\t%s\t%s\n" "$t" "$execs" "$elapsed" "$([ $rc -eq 0 ] && echo 0 || echo 1)" >>"$counts"
-    printf "%-20s %12s executions in %4d s  %s\n" "$t" "$execs" "$elapsed" \
-      "$([ $rc -eq 0 ] && echo ok || echo FINDING)"
+    # 72: stopped by SIGINT or SIGTERM (libFuzzer's -interrupted_exitcode), not a finding.
+    outcome=ok
+    if [ $rc -eq 72 ]; then outcome=interrupted; rc=0; elif [ $rc -ne 0 ]; then outcome=FINDING; fi
+    add_to_ledger "$t" "$execs" "$elapsed" "$([ $rc -eq 0 ] && echo 0 || echo 1)"
+    printf "%-20s %12s executions in %4d s  %s\n" "$t" "$execs" "$elapsed" "$outcome"
   fi
   if [ $rc -ne 0 ]; then
     failed+=("$t")
@@ -136,7 +185,7 @@ done
 
 if [ "$mode" = fuzz ]; then
   echo
-  echo "executions so far ($counts):"
+  echo "executions so far ($ledger):"
   print_counts
 fi
 if [ ${#failed[@]} -gt 0 ]; then
