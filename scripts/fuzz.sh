@@ -32,8 +32,7 @@ fuzzed_commit() {
 # Adds one run to the ledger: runs of the same target, commit and day share a row. The ledger is
 # rewritten through a temporary file and renamed, so an interrupted write leaves the old one.
 add_to_ledger() {
-  local target="$1" execs="$2" secs="$3" findings="$4" commit day tmp
-  commit="$(fuzzed_commit)"
+  local target="$1" execs="$2" secs="$3" findings="$4" commit="$5" day tmp
   day="$(date -u +%F)"
   tmp="$ledger.tmp-$$"
   {
@@ -152,6 +151,7 @@ for t in "${targets[@]}"; do
            -print_final_stats=1 -artifact_prefix="$artifacts/" -close_fd_mask=1)
   [ -f "$root/fuzz/dictionaries/$t.dict" ] && options+=(-dict="$root/fuzz/dictionaries/$t.dict")
   started=$(date +%s)
+  commit="$(fuzzed_commit)"  # before the run: what the binary was built from
   rc=0
   if [ "$mode" = replay ]; then
     files=()
@@ -173,7 +173,7 @@ for t in "${targets[@]}"; do
     # 72: stopped by SIGINT or SIGTERM (libFuzzer's -interrupted_exitcode), not a finding.
     outcome=ok
     if [ $rc -eq 72 ]; then outcome=interrupted; rc=0; elif [ $rc -ne 0 ]; then outcome=FINDING; fi
-    add_to_ledger "$t" "$execs" "$elapsed" "$([ $rc -eq 0 ] && echo 0 || echo 1)"
+    add_to_ledger "$t" "$execs" "$elapsed" "$([ $rc -eq 0 ] && echo 0 || echo 1)" "$commit"
     printf "%-20s %12s executions in %4d s  %s\n" "$t" "$execs" "$elapsed" "$outcome"
   fi
   if [ $rc -ne 0 ]; then
