@@ -4,8 +4,11 @@
 // 2 cores; memory flat with clip length. Prints figures only; never fails on timing.
 //
 //   build/bench/detect_bench [--clips DIR] [--seconds S] [--track-only]
+//   build/bench/detect_bench [--clips DIR] [--seconds S] --once decode|windowed|full 720|1080
 //
-// The clips are rendered once into DIR (default /tmp/ilme-detect-bench) and reused.
+// The clips are rendered once into DIR (default /tmp/ilme-detect-bench) and reused. --once runs
+// one pass of one mode on one clip (calibration included for the tracking modes) and prints its
+// fps and CPU time: a command to profile, e.g. under valgrind --tool=callgrind.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -144,22 +147,63 @@ fs::path makeLongerClip(const fs::path& source, const fs::path& out, int repeats
   return out;
 }
 
+ilme::markers::Calibration calibrateBenchClip(const fs::path& video) {
+  ilme::markers::CalibrateVideoOptions cal;
+  cal.layout = ilme::markers::defaultMarkerLayout();
+  cal.times_ms = {1250, 1950, 2600};  // the synthetic capture's calibration holds
+  return ilme::markers::calibrateVideo(video, cal);
+}
+
+// One pass of one mode, timed from after the calibration: what a profiler should look at.
+int runOnce(const fs::path& video, const std::string& mode) {
+  std::int64_t frames = 0;
+  double fps = 0.0;
+  if (mode == "decode") {
+    fps = decodeOnlyFps(video, &frames);
+  } else {
+    const ilme::markers::Calibration calibration = calibrateBenchClip(video);
+    ilme::markers::TrackVideoOptions options;
+    options.windowed = mode == "windowed";
+    const auto started = Clock::now();
+    const double cpu = cpuSeconds();
+    const auto result = ilme::markers::trackVideo(video, calibration, options, {}, "bench");
+    frames = static_cast<std::int64_t>(result.tracks.size());
+    g_cpu_ms_per_frame = 1000.0 * (cpuSeconds() - cpu) / static_cast<double>(frames);
+    fps = static_cast<double>(frames) / secondsSince(started);
+  }
+  std::printf("%s %s: %lld frames, %.0f fps, %.2f CPU ms per frame\n", mode.c_str(),
+              video.string().c_str(), static_cast<long long>(frames), fps, g_cpu_ms_per_frame);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   fs::path dir = "/tmp/ilme-detect-bench";
   double seconds = 20.0;
   bool track_only = false;  // --track-only: only the tracking-speed table
+  std::string once_mode;    // --once MODE HEIGHT: one pass, for a profiler
+  int once_height = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
     if (flag == "--track-only") {
       track_only = true;
+    } else if (flag == "--once" && i + 2 < argc) {
+      once_mode = argv[++i];
+      once_height = std::atoi(argv[++i]);
+      if ((once_mode != "decode" && once_mode != "windowed" && once_mode != "full") ||
+          (once_height != 720 && once_height != 1080)) {
+        std::fprintf(stderr, "--once takes decode, windowed or full, then 720 or 1080\n");
+        return 2;
+      }
     } else if (flag == "--clips" && i + 1 < argc) {
       dir = argv[++i];
     } else if (flag == "--seconds" && i + 1 < argc) {
       seconds = std::atof(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: detect_bench [--clips DIR] [--seconds S] [--track-only]\n");
+      std::fprintf(stderr,
+                   "usage: detect_bench [--clips DIR] [--seconds S] [--track-only | --once "
+                   "decode|windowed|full 720|1080]\n");
       return 2;
     }
   }
@@ -171,6 +215,7 @@ int main(int argc, char** argv) {
   const Case cases[] = {{1280, 720, 30.0}, {1920, 1080, 60.0}};
   std::vector<fs::path> clips;
   for (const Case& c : cases) clips.push_back(ensureClip(dir, c.width, c.height, c.fps, seconds));
+  if (!once_mode.empty()) return runOnce(clips[once_height == 720 ? 0 : 1], once_mode);
 
   if (!track_only) {
     std::printf("\nDetection speed (%u cores; thesis: 38 fps for 720p30 on one core, table 4.1)\n",
@@ -220,10 +265,7 @@ int main(int argc, char** argv) {
               "track full", "ratio w", "ratio f");
   for (std::size_t i = 0; i < clips.size(); ++i) {
     const Case& c = cases[i];
-    ilme::markers::CalibrateVideoOptions cal;
-    cal.layout = ilme::markers::defaultMarkerLayout();
-    cal.times_ms = {1250, 1950, 2600};
-    const ilme::markers::Calibration calibration = ilme::markers::calibrateVideo(clips[i], cal);
+    const ilme::markers::Calibration calibration = calibrateBenchClip(clips[i]);
     std::int64_t frames = 0;
     double decode = 0.0, windowed = 0.0, full = 0.0;
     double cpu_decode = 1e9, cpu_windowed = 1e9;
