@@ -1,5 +1,8 @@
 #include "ilme/markers/detector.hpp"
 
+#include <opencv2/core/core_c.h>
+#include <opencv2/imgproc/imgproc_c.h>
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -185,8 +188,43 @@ cv::Mat thresholdImage(const cv::Mat& luma, const DetectorOptions& options) {
   return binary;
 }
 
+void MarkerDetector::ContourStorage::Release::operator()(CvMemStorage* storage) const {
+  cvReleaseMemStorage(&storage);
+}
+
+MarkerDetector::ContourStorage::ContourStorage() : storage(cvCreateMemStorage(0)) {}
+
 MarkerDetector::MarkerDetector(DetectorOptions options) : options_(std::move(options)) {
   throwIfInvalid(options_.validate(), "detector options");
+}
+
+namespace {
+// A width x height 8-bit image over `buffer`, grown when too small and never shrunk.
+cv::Mat scratchImage(std::vector<std::uint8_t>& buffer, int width, int height) {
+  const std::size_t size = static_cast<std::size_t>(width) * height;
+  if (buffer.size() < size) buffer.resize(size);
+  return cv::Mat(height, width, CV_8UC1, buffer.data());
+}
+}  // namespace
+
+// The outer contours of binary_'s regions into contours_[0 .. contour_count_), as
+// cv::findContours(RETR_EXTERNAL, CHAIN_APPROX_SIMPLE) gives them, scanning bordered_ in place.
+void MarkerDetector::findRegions(int width, int height) {
+  CvMemStorage* storage = contour_storage_.storage.get();
+  cvClearMemStorage(storage);
+  CvMat image = cvMat(height + 2, width + 2, CV_8UC1, bordered_.data());
+  CvSeq* first = nullptr;
+  // The scanner zeroes the image's outermost pixels (our border) and marks the regions in place;
+  // the offset takes the border off the points.
+  cvFindContours(&image, storage, &first, sizeof(CvContour), CV_RETR_EXTERNAL,
+                 CV_CHAIN_APPROX_SIMPLE, cvPoint(-1, -1));
+  contour_count_ = 0;
+  for (CvSeq* c = first; c != nullptr; c = c->h_next) {
+    if (contours_.size() <= contour_count_) contours_.emplace_back();
+    std::vector<cv::Point>& points = contours_[contour_count_++];
+    points.resize(static_cast<std::size_t>(c->total));
+    cvCvtSeqToArray(c, points.data());
+  }
 }
 
 std::vector<Candidate> MarkerDetector::detect(const media::VideoFrame& frame) {
@@ -232,6 +270,8 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
   const double pull_px = kCorePullPx * std::min(width, height) / 720.0;
 
   // excess = luma - base (saturated at 0); foreground where excess > cut.
+  excess_ = scratchImage(excess_buffer_, src.cols, src.rows);
+  binary_ = scratchImage(bordered_, src.cols + 2, src.rows + 2)(cv::Rect(1, 1, src.cols, src.rows));
   double cut = 0.0;
   if (options_.threshold == ThresholdMode::kAdaptiveMean) {
     adaptiveMeanBinary(src, options_.block_size_px, options_.offset, column_sums_, prefix_, binary_,
@@ -241,17 +281,19 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
     cv::subtract(src, cv::Scalar(options_.global_threshold), excess_);
     cv::threshold(excess_, binary_, 0, 255, cv::THRESH_BINARY);
   }
-  cv::findContours(binary_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  findRegions(src.cols, src.rows);
 
-  for (std::size_t i = 0; i < contours_.size(); ++i) {
+  for (std::size_t i = 0; i < contour_count_; ++i) {
     const std::vector<cv::Point>& contour = contours_[i];
     const cv::Rect box = cv::boundingRect(contour);
     // A region holds at most its bounding box's pixels: most noise specks stop here.
     if (static_cast<double>(box.area()) < min_area) continue;
-    mask_.create(box.size(), CV_8UC1);
+    mask_ = scratchImage(mask_buffer_, box.width, box.height);
     mask_.setTo(0);
-    cv::drawContours(mask_, contours_, static_cast<int>(i), cv::Scalar(255), cv::FILLED, cv::LINE_8,
-                     cv::noArray(), 0, -box.tl());
+    const cv::Point* points[] = {contour.data()};
+    const int counts[] = {static_cast<int>(contour.size())};
+    // As drawContours(FILLED) of one contour: the region with any holes filled.
+    cv::fillPoly(mask_, points, counts, 1, cv::Scalar(255), cv::LINE_8, 0, -box.tl());
 
     std::int64_t count = 0;
     double sum_luma = 0.0;

@@ -23,11 +23,14 @@
 // thesis's position (the centre of the region's rightmost pixel column, and the middle of its
 // rows) is an option.
 //
-// A detector keeps scratch buffers between calls: use one per thread.
+// A detector keeps scratch buffers between calls (grown to the largest image seen, never shrunk,
+// so windowed tracking's mix of small windows and full frames allocates nothing per call): use one
+// per thread.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <vector>
@@ -35,6 +38,8 @@
 #include "ilme/markers/candidate.hpp"
 #include "ilme/media/video_source.hpp"
 #include "ilme/model/status.hpp"
+
+struct CvMemStorage;
 
 namespace ilme::markers {
 
@@ -106,13 +111,34 @@ class MarkerDetector {
   std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window);
 
  private:
+  // OpenCV's contour storage, kept between calls; a copied detector gets its own.
+  struct ContourStorage {
+    struct Release {
+      void operator()(CvMemStorage* storage) const;
+    };
+    std::unique_ptr<CvMemStorage, Release> storage;
+    ContourStorage();
+    ContourStorage(const ContourStorage&) : ContourStorage() {}
+    ContourStorage& operator=(const ContourStorage&) { return *this; }
+    ContourStorage(ContourStorage&&) noexcept = default;
+    ContourStorage& operator=(ContourStorage&&) noexcept = default;
+  };
+  void findRegions(int width, int height);
+
   DetectorOptions options_;
   std::vector<std::uint32_t> column_sums_;  // adaptive threshold: running window column sums
   std::vector<std::uint32_t> prefix_;
+  // The binary image (255 = foreground) inside a one-pixel zero border, as OpenCV's contour
+  // scanner needs it (cv::findContours would copy the image into a fresh bordered one per call).
+  std::vector<std::uint8_t> bordered_;
+  std::vector<std::uint8_t> excess_buffer_;  // backs excess_
+  std::vector<std::uint8_t> mask_buffer_;    // backs mask_
   cv::Mat excess_;  // luma - local mean (or - global threshold), saturated at 0
-  cv::Mat binary_;
+  cv::Mat binary_;  // the interior of bordered_
   cv::Mat mask_;
+  ContourStorage contour_storage_;
   std::vector<std::vector<cv::Point>> contours_;
+  std::size_t contour_count_ = 0;  // contours_[0 .. contour_count_) are this call's
 };
 
 }  // namespace ilme::markers
