@@ -116,26 +116,28 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
   std::mutex mutex;
   std::condition_variable changed;
   std::deque<media::VideoFrame> queue;
-  // Frames handed back after detection, decoded into again: no 1 to 3 MB allocation (and its
-  // zero fill and page faults) per frame.
-  std::vector<media::VideoFrame> spare;
+  // A fixed set of frames, decoded into again once detection hands them back: no 1 to 3 MB
+  // allocation (and its zero fill and page faults) per frame. The decoder waits for a spare
+  // one; with detection the slower side, a fresh frame per picture is what it would get.
+  constexpr std::size_t kFrames = 6;
+  std::vector<media::VideoFrame> spare(kFrames);
   bool finished = false, stop = false;
   std::exception_ptr failure;
-  constexpr std::size_t kQueue = 6;
   std::thread decoder([&] {
     try {
       media::VideoSource source(video, {.colour = false, .decoder_threads = 2});
-      media::VideoFrame frame;
-      while (source.next(frame)) {
-        std::unique_lock lock(mutex);
-        changed.wait(lock, [&] { return stop || queue.size() < kQueue; });
-        if (stop) break;
-        queue.push_back(std::move(frame));
-        frame = media::VideoFrame{};
-        if (!spare.empty()) {
+      for (;;) {
+        media::VideoFrame frame;
+        {
+          std::unique_lock lock(mutex);
+          changed.wait(lock, [&] { return stop || !spare.empty(); });
+          if (stop) break;
           frame = std::move(spare.back());
           spare.pop_back();
         }
+        if (!source.next(frame)) break;
+        std::lock_guard lock(mutex);
+        queue.push_back(std::move(frame));
         changed.notify_all();
       }
     } catch (...) {
@@ -186,7 +188,6 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
       }
       frame = std::move(queue.front());
       queue.pop_front();
-      changed.notify_all();
     }
     progress.checkCancelled();
     const auto& now = tracker.current();
@@ -282,7 +283,8 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
     track(candidates);
     {
       std::lock_guard lock(mutex);
-      if (spare.size() < kQueue) spare.push_back(std::move(frame));
+      spare.push_back(std::move(frame));
+      changed.notify_all();
     }
     // Check the predictions: the error found widens (or, decaying, narrows) the next windows.
     const auto& after = tracker.current();
