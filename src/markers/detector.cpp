@@ -120,9 +120,11 @@ __attribute__((optimize("O3"), target_clones("avx2", "default"))) void slideColu
 // window around the pixel (borders replicated, as adaptiveThreshold's BORDER_REPLICATE). Running
 // column sums slide down the image; each row's window sums come from a prefix sum of the column
 // sums. The decision is made in integers (luma * N >= sum + K), so it is exact; `excess` gets
-// luma - round(mean), saturated at 0, for the centre weights.
-__attribute__((optimize("O3"))) void adaptiveMeanBinary(const cv::Mat& src, int block,
-                                                        double offset,
+// luma - round(mean), saturated at 0, for the centre weights. Only `area` of `src` is written
+// (binary and excess are area-sized), its means taken over src's pixels around it: the values are
+// those of a pass over the whole of src.
+__attribute__((optimize("O3"))) void adaptiveMeanBinary(const cv::Mat& src, const cv::Rect& area,
+                                                        int block, double offset,
                                                         std::vector<std::uint32_t>& column_sums,
                                                         std::vector<std::uint32_t>& prefix,
                                                         cv::Mat& binary, cv::Mat& excess) {
@@ -133,28 +135,37 @@ __attribute__((optimize("O3"))) void adaptiveMeanBinary(const cv::Mat& src, int 
   // luma * N > sum + offset * N  <=>  luma * N >= sum + floor(offset * N) + 1.
   const auto k = static_cast<std::uint32_t>(std::floor(offset * n)) + 1u;
   const float inverse_n = 1.0f / static_cast<float>(n);
-  binary.create(height, width, CV_8UC1);
-  excess.create(height, width, CV_8UC1);
-  column_sums.assign(width, 0);
-  prefix.resize(static_cast<std::size_t>(width) + 2 * r + 1);
-  auto row = [&](int y) { return src.ptr<std::uint8_t>(std::clamp(y, 0, height - 1)); };
+  binary.create(area.height, area.width, CV_8UC1);
+  excess.create(area.height, area.width, CV_8UC1);
+  // The columns the windows reach, within the image; beyond it the edge column is replicated.
+  const int c0 = std::max(0, area.x - r);
+  const int c1 = std::min(width, area.x + area.width + r);
+  const int columns = c1 - c0;
+  const int left = c0 - (area.x - r);
+  const int right = (area.x + area.width + r) - c1;
+  column_sums.assign(columns, 0);
+  prefix.resize(static_cast<std::size_t>(area.width) + 2 * r + 1);
+  auto row = [&](int y) { return src.ptr<std::uint8_t>(std::clamp(y, 0, height - 1)) + c0; };
   std::uint32_t* sums = column_sums.data();
   for (int dy = -r; dy <= r; ++dy) {
-    const std::uint8_t* in = row(dy);
-    for (int x = 0; x < width; ++x) sums[x] += in[x];
+    const std::uint8_t* in = row(area.y + dy);
+    for (int x = 0; x < columns; ++x) sums[x] += in[x];
   }
   std::uint32_t* p = prefix.data();
-  for (int y = 0; y < height; ++y) {
-    // Prefix over the row extended by r replicated columns on each side.
+  for (int y = 0; y < area.height; ++y) {
+    // Prefix over the area's row extended by r columns on each side (replicated beyond the image).
     std::uint32_t acc = 0;
     p[0] = 0;
-    for (int i = 0; i < r; ++i) p[i + 1] = acc += sums[0];
-    for (int x = 0; x < width; ++x) p[r + x + 1] = acc += sums[x];
-    for (int i = 0; i < r; ++i) p[r + width + i + 1] = acc += sums[width - 1];
-    windowRow(src.ptr<std::uint8_t>(y), p, p + 2 * r + 1, n, k, inverse_n,
-              binary.ptr<std::uint8_t>(y), excess.ptr<std::uint8_t>(y), width);
+    std::uint32_t* q = p + 1;
+    for (int i = 0; i < left; ++i) *q++ = acc += sums[0];
+    for (int x = 0; x < columns; ++x) *q++ = acc += sums[x];
+    for (int i = 0; i < right; ++i) *q++ = acc += sums[columns - 1];
+    windowRow(src.ptr<std::uint8_t>(area.y + y) + area.x, p, p + 2 * r + 1, n, k, inverse_n,
+              binary.ptr<std::uint8_t>(y), excess.ptr<std::uint8_t>(y), area.width);
     // Slide the column sums down one row.
-    if (y + 1 < height) slideColumns(sums, row(y + 1 + r), row(y - r), width);
+    if (y + 1 < area.height) {
+      slideColumns(sums, row(area.y + y + 1 + r), row(area.y + y - r), columns);
+    }
   }
 }
 
@@ -181,7 +192,8 @@ cv::Mat thresholdImage(const cv::Mat& luma, const DetectorOptions& options) {
   if (options.threshold == ThresholdMode::kAdaptiveMean) {
     std::vector<std::uint32_t> sums;
     std::vector<std::uint32_t> prefix;
-    adaptiveMeanBinary(luma, options.block_size_px, options.offset, sums, prefix, binary, excess);
+    adaptiveMeanBinary(luma, cv::Rect(0, 0, luma.cols, luma.rows), options.block_size_px,
+                       options.offset, sums, prefix, binary, excess);
   } else {
     cv::threshold(luma, binary, options.global_threshold, 255, cv::THRESH_BINARY);
   }
@@ -233,19 +245,17 @@ std::vector<Candidate> MarkerDetector::detect(const media::VideoFrame& frame) {
 
 std::vector<Candidate> MarkerDetector::detectIn(const media::VideoFrame& frame,
                                                 const RegionOfInterest& window) {
-  const std::optional<RegionOfInterest> user = options_.roi;
-  RegionOfInterest r = window;
-  if (user) {
-    const int x0 = std::max(r.x, user->x), y0 = std::max(r.y, user->y);
-    const int x1 = std::min(r.x + r.width, user->x + user->width);
-    const int y1 = std::min(r.y + r.height, user->y + user->height);
-    r = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
-  }
-  if (r.width <= 0 || r.height <= 0) return {};
-  options_.roi = r;
-  std::vector<Candidate> out = detect(frame);
-  options_.roi = user;
-  return out;
+  if (frame.width <= 0 || frame.height <= 0) return {};
+  const cv::Mat image(frame.height, frame.width, CV_8UC1,
+                      const_cast<std::uint8_t*>(frame.luma.data()),
+                      static_cast<std::size_t>(frame.width));
+  const cv::Rect base = lookedAt(frame.width, frame.height);
+  if (base.empty()) return {};
+  // The window within the part a full pass looks at, in that part's coordinates.
+  const cv::Rect area =
+      (cv::Rect(window.x, window.y, window.width, window.height) & base) - base.tl();
+  if (area.empty()) return {};
+  return detectArea(image(base), base.tl(), area, true, frame.width, frame.height);
 }
 
 std::vector<Candidate> MarkerDetector::detect(const cv::Mat& luma) {
@@ -253,29 +263,43 @@ std::vector<Candidate> MarkerDetector::detect(const cv::Mat& luma) {
   return detect(luma.data, luma.cols, luma.rows, static_cast<std::ptrdiff_t>(luma.step));
 }
 
-std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int width, int height,
-                                              std::ptrdiff_t stride) {
-  std::vector<Candidate> out;
-  if (width <= 0 || height <= 0) return out;
-  const cv::Mat image(height, width, CV_8UC1, const_cast<std::uint8_t*>(luma),
-                      static_cast<std::size_t>(stride));
+cv::Rect MarkerDetector::lookedAt(int width, int height) const {
   cv::Rect area(0, 0, width, height);
   if (options_.roi) {
     area &= cv::Rect(options_.roi->x, options_.roi->y, options_.roi->width, options_.roi->height);
-    if (area.empty()) return out;
   }
-  const cv::Mat src = image(area);
+  return area;
+}
+
+std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int width, int height,
+                                              std::ptrdiff_t stride) {
+  if (width <= 0 || height <= 0) return {};
+  const cv::Mat image(height, width, CV_8UC1, const_cast<std::uint8_t*>(luma),
+                      static_cast<std::size_t>(stride));
+  const cv::Rect base = lookedAt(width, height);
+  if (base.empty()) return {};
+  return detectArea(image(base), base.tl(), cv::Rect(0, 0, base.width, base.height), false, width,
+                    height);
+}
+
+std::vector<Candidate> MarkerDetector::detectArea(const cv::Mat& base, cv::Point base_origin,
+                                                  const cv::Rect& area, bool whole_regions_only,
+                                                  int width, int height) {
+  std::vector<Candidate> out;
+  const cv::Mat src = base(area);
+  // Image coordinates of src's top-left pixel.
+  const cv::Point origin = base_origin + area.tl();
   const double min_area = options_.minAreaFor(width, height);
   const double max_area = options_.maxAreaFor(width, height);
   const double pull_px = kCorePullPx * std::min(width, height) / 720.0;
 
-  // excess = luma - base (saturated at 0); foreground where excess > cut.
+  // excess = luma - local mean or global threshold (saturated at 0); foreground: excess > cut.
   excess_ = scratchImage(excess_buffer_, src.cols, src.rows);
   binary_ = scratchImage(bordered_, src.cols + 2, src.rows + 2)(cv::Rect(1, 1, src.cols, src.rows));
   double cut = 0.0;
   if (options_.threshold == ThresholdMode::kAdaptiveMean) {
-    adaptiveMeanBinary(src, options_.block_size_px, options_.offset, column_sums_, prefix_, binary_,
-                       excess_);
+    adaptiveMeanBinary(base, area, options_.block_size_px, options_.offset, column_sums_, prefix_,
+                       binary_, excess_);
     cut = options_.offset;
   } else {
     cv::subtract(src, cv::Scalar(options_.global_threshold), excess_);
@@ -288,6 +312,13 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
     const cv::Rect box = cv::boundingRect(contour);
     // A region holds at most its bounding box's pixels: most noise specks stop here.
     if (static_cast<double>(box.area()) < min_area) continue;
+    // A region touching the area's edge may go on beyond it (unless that edge is the base's).
+    if (whole_regions_only &&
+        ((box.x == 0 && area.x > 0) || (box.y == 0 && area.y > 0) ||
+         (box.x + box.width == area.width && area.x + area.width < base.cols) ||
+         (box.y + box.height == area.height && area.y + area.height < base.rows))) {
+      continue;
+    }
     mask_ = scratchImage(mask_buffer_, box.width, box.height);
     mask_.setTo(0);
     const cv::Point* points[] = {contour.data()};
@@ -316,8 +347,8 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
         const double w = std::max(0.0, e[x] - cut);
         sum_w += w;
         // Image (not window) coordinates: a window gives the same sums as the full frame.
-        sum_wx += w * (area.x + box.x + x);
-        sum_wy += w * (area.y + box.y + y);
+        sum_wx += w * (origin.x + box.x + x);
+        sum_wy += w * (origin.y + box.y + y);
         sum_x += box.x + x;
         sum_y += box.y + y;
         max_x = std::max(max_x, box.x + x);
@@ -330,21 +361,21 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
     // The centre in image pixel indices (sums in image coordinates, so a window gives exactly
     // the full frame's values).
     if (options_.centre == CentreMethod::kThesis) {
-      c.x = area.x + max_x;
-      c.y = area.y + box.y + (box.height - 1) / 2.0;
+      c.x = origin.x + max_x;
+      c.y = origin.y + box.y + (box.height - 1) / 2.0;
     } else {
       if (sum_w > 0.0) {
         c.x = sum_wx / sum_w;
         c.y = sum_wy / sum_w;
       } else {
-        c.x = area.x + sum_x / count;
-        c.y = area.y + sum_y / count;
+        c.x = origin.x + sum_x / count;
+        c.y = origin.y + sum_y / count;
       }
       Candidate core;
       // Tape saturates, teeth and skin glints do not: a region with a clipped plateau whose full
       // centre is pulled off it (a tooth merged with the lower lip's tape) is centred on the core.
       if (options_.centre == CentreMethod::kSaturatedCore && peak >= kSaturated &&
-          coreCentreOf(src, mask_, box, area.tl(), peak, count, c, pull_px, core)) {
+          coreCentreOf(src, mask_, box, origin, peak, count, c, pull_px, core)) {
         c.x = core.x;
         c.y = core.y;
       }

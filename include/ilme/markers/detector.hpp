@@ -105,9 +105,11 @@ class MarkerDetector {
                                 std::ptrdiff_t stride);
   std::vector<Candidate> detect(const cv::Mat& luma);  // CV_8UC1
   std::vector<Candidate> detect(const media::VideoFrame& frame);
-  // Only inside `window` (intersected with options().roi when that is set): windowed tracking
-  // (calibrate_video.hpp). The threshold near the window's edge sees replicated borders, so a
-  // region is the same as in a full-frame pass when it lies at least block_size_px / 2 inside.
+  // The regions lying wholly inside `window` (intersected with options().roi when that is set),
+  // exactly as a pass over the whole frame finds them: the threshold's local means are taken
+  // over the pixels around the window, and a region touching the window's edge (other than the
+  // image's or the ROI's) is left out, as it may go on beyond it. Windowed tracking
+  // (calibrate_video.hpp) looks only at windows around the markers.
   std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window);
 
  private:
@@ -124,6 +126,14 @@ class MarkerDetector {
     ContourStorage& operator=(ContourStorage&&) noexcept = default;
   };
   void findRegions(int width, int height);
+  // The part of a width x height image a pass looks at (the ROI, or all of it).
+  cv::Rect lookedAt(int width, int height) const;
+  // The candidates of `area` (in `base`'s coordinates) of `base`, the image part a full pass
+  // thresholds (its top-left at base_origin in the width x height image); with
+  // whole_regions_only, regions touching area's edge inside base are left out.
+  std::vector<Candidate> detectArea(const cv::Mat& base, cv::Point base_origin,
+                                    const cv::Rect& area, bool whole_regions_only, int width,
+                                    int height);
 
   DetectorOptions options_;
   std::vector<std::uint32_t> column_sums_;  // adaptive threshold: running window column sums
