@@ -105,7 +105,7 @@ namespace {
 // Decodes on its own thread (a bounded queue of frames), detects on the calling thread in
 // windows around the markers' predicted positions, and tracks. Returns the frames decoded.
 template <typename Track>
-std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration& calibration,
+std::int64_t trackWindowed(media::VideoSource source, const Calibration& calibration,
                            const TrackVideoOptions& options, const Progress& progress,
                            Tracker& tracker, Track&& track, std::int64_t& frames_full,
                            double& pixels_detected) {
@@ -119,13 +119,12 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
   // A fixed set of frames, decoded into again once detection hands them back: no 1 to 3 MB
   // allocation (and its zero fill and page faults) per frame. The decoder waits for a spare
   // one; with detection the slower side, a fresh frame per picture is what it would get.
-  constexpr std::size_t kFrames = 6;
+  constexpr std::size_t kFrames = 3;  // one detected, one waiting, one being decoded into
   std::vector<media::VideoFrame> spare(kFrames);
   bool finished = false, stop = false;
   std::exception_ptr failure;
   std::thread decoder([&] {
     try {
-      media::VideoSource source(video, {.colour = false, .decoder_threads = 2});
       for (;;) {
         media::VideoFrame frame;
         {
@@ -166,7 +165,7 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
   const std::size_t m = calibration.layout.size();
   const double max_move = options.tracker.max_move_px_at_720p * calibration.video_height / 720.0;
   const double res = calibration.video_height / 720.0;
-  const int pad = detector_options.block_size_px / 2 + 2;
+  const int margin = detector_options.block_size_px / 2 + 2;  // px around each window
   constexpr double kUnknown = std::numeric_limits<double>::infinity();
   std::vector<Point2d> previous(m);
   std::vector<char> had_previous(m, 0);
@@ -253,23 +252,19 @@ std::int64_t trackWindowed(const std::filesystem::path& video, const Calibration
           }
         }
       }
+      // Each window's regions are exactly a full-frame pass's (the threshold's means come from
+      // the pixels around the window; regions cut by its edge are left out). The margin keeps a
+      // region reaching a little out of its window (a marker beside its prediction).
       const cv::Rect image(0, 0, frame.width, frame.height);
       for (const cv::Rect& w : windows) {
-        cv::Rect padded(w.x - pad, w.y - pad, w.width + 2 * pad, w.height + 2 * pad);
-        padded &= image;
-        if (padded.area() <= 0) continue;
-        pixels_detected += padded.area();
-        for (const Candidate& c : detector.detectIn(
-                 frame, RegionOfInterest{padded.x, padded.y, padded.width, padded.height})) {
-          // Only regions well inside the window are the same as a full-frame pass's (at the
-          // image's edge both passes see the same replicated border).
-          const double r = 0.5 * std::hypot(c.box_width, c.box_height) + 1.0;
-          const bool left = w.x <= 0 || c.x - r >= w.x;
-          const bool top = w.y <= 0 || c.y - r >= w.y;
-          const bool right = w.x + w.width >= frame.width || c.x + r <= w.x + w.width;
-          const bool bottom = w.y + w.height >= frame.height || c.y + r <= w.y + w.height;
-          if (left && top && right && bottom) candidates.candidates.push_back(c);
-        }
+        const cv::Rect inside =
+            cv::Rect(w.x - margin, w.y - margin, w.width + 2 * margin, w.height + 2 * margin) &
+            image;
+        if (inside.area() <= 0) continue;
+        pixels_detected += inside.area();
+        const std::vector<Candidate> found = detector.detectIn(
+            frame, RegionOfInterest{inside.x, inside.y, inside.width, inside.height});
+        candidates.candidates.insert(candidates.candidates.end(), found.begin(), found.end());
       }
       std::sort(candidates.candidates.begin(), candidates.candidates.end(),
                 [](const Candidate& a, const Candidate& b) {
@@ -308,13 +303,12 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
                             const TrackVideoOptions& options, const Progress& progress,
                             const std::string& calibration_source) {
   TrackVideoResult result;
-  std::int64_t total = 0;
-  {
-    media::VideoSource source(video);
-    checkVideoSize(calibration, source.info().width, source.info().height, calibration_source,
-                   video.string());
-    total = source.info().frame_count_estimate;
-  }
+  // Opened once: the windowed path decodes from this source (a second open would probe the
+  // stream again, with a decoder and its frame pool of its own).
+  media::VideoSource source(video, {.colour = false, .decoder_threads = 2});
+  checkVideoSize(calibration, source.info().width, source.info().height, calibration_source,
+                 video.string());
+  const std::int64_t total = source.info().frame_count_estimate;
   // Frames are tracked as they arrive, so memory stays flat however long the video is.
   Tracker tracker(calibration, options.tracker);
   const std::vector<std::string> ids = calibration.layout.ids();
@@ -407,8 +401,8 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
     }
   } else if (options.windowed) {
     double pixels = 0.0;
-    result.frames_detected = trackWindowed(video, calibration, options, progress, tracker, track,
-                                           result.frames_full, pixels);
+    result.frames_detected = trackWindowed(std::move(source), calibration, options, progress,
+                                           tracker, track, result.frames_full, pixels);
     if (result.frames_detected > 0) {
       result.pixels_detected_share = pixels / (static_cast<double>(result.frames_detected) *
                                                calibration.video_width * calibration.video_height);
