@@ -388,3 +388,70 @@ TEST_CASE("a lone clipped tape piece keeps its full intensity-weighted centre") 
   CHECK(found[0].x == Approx(cx).margin(0.05));
   CHECK(found[0].y == Approx(cy).margin(0.05));
 }
+
+namespace {
+bool sameCandidate(const Candidate& a, const Candidate& b) {
+  return a.x == b.x && a.y == b.y && a.area_px2 == b.area_px2 && a.box_width == b.box_width &&
+         a.box_height == b.box_height && a.box_angle_deg == b.box_angle_deg &&
+         a.mean_luma == b.mean_luma && a.peak_luma == b.peak_luma;
+}
+}  // namespace
+
+TEST_CASE("a window gives exactly the full frame's regions that lie wholly inside it") {
+  // Dense markers, glints and bright bars on the image's edges; windows of every size, cut by
+  // the image's edges and cutting through regions.
+  SyntheticFrame frame = renderMarkers(640, 360, 40, 21, 30);
+  for (int y = 150; y < 158; ++y) {
+    for (int x = 0; x < 6; ++x) frame.luma[static_cast<std::size_t>(y) * 640 + x] = 250;
+    for (int x = 634; x < 640; ++x) frame.luma[static_cast<std::size_t>(y) * 640 + x] = 240;
+  }
+  media::VideoFrame video;
+  video.width = frame.width;
+  video.height = frame.height;
+  video.luma = frame.luma;
+  for (const bool with_roi : {false, true}) {
+    DetectorOptions options;
+    if (with_roi) options.roi = RegionOfInterest{0, 20, 600, 330};
+    MarkerDetector detector(options);
+    const std::vector<Candidate> full = detector.detect(video);
+    REQUIRE(full.size() >= 40);
+    std::mt19937 random(5);
+    std::uniform_int_distribution<int> corner(-40, 640), size(8, 240);
+    std::size_t kept = 0, cut = 0;
+    for (int trial = 0; trial < 300; ++trial) {
+      const RegionOfInterest window{corner(random), corner(random) * 360 / 640, size(random),
+                                    size(random)};
+      INFO("roi " << with_roi << ", window " << window.x << "," << window.y << " " << window.width
+                  << "x" << window.height);
+      const std::vector<Candidate> part = detector.detectIn(video, window);
+      // Every region given is one of the full frame's, to the last bit.
+      for (const Candidate& c : part) {
+        const bool found = std::any_of(full.begin(), full.end(),
+                                       [&](const Candidate& f) { return sameCandidate(c, f); });
+        CHECK(found);
+      }
+      // Every full-frame region well inside the window (or its part of the image) is given.
+      const int x0 = std::max(window.x, options.roi ? options.roi->x : 0);
+      const int y0 = std::max(window.y, options.roi ? options.roi->y : 0);
+      const int x1 = std::min(
+          {window.x + window.width, 640, options.roi ? options.roi->x + options.roi->width : 640});
+      const int y1 = std::min({window.y + window.height, 360,
+                               options.roi ? options.roi->y + options.roi->height : 360});
+      for (const Candidate& f : full) {
+        const double reach = std::max(f.box_width, f.box_height) + 2.0;
+        const bool inside = (f.x - reach >= x0 || x0 <= 0) && (f.y - reach >= y0 || y0 <= 0) &&
+                            (f.x + reach <= x1 || x1 >= 640) && (f.y + reach <= y1 || y1 >= 360);
+        const bool outside =
+            f.x + reach < x0 || f.x - reach > x1 || f.y + reach < y0 || f.y - reach > y1;
+        const bool given = std::any_of(part.begin(), part.end(),
+                                       [&](const Candidate& c) { return sameCandidate(c, f); });
+        if (inside) CHECK(given);
+        if (inside) ++kept;
+        if (!inside && !outside && !given) ++cut;
+        if (outside) CHECK_FALSE(given);
+      }
+    }
+    CHECK(kept > 100);
+    CHECK(cut > 20);  // windows did cut through regions, and those were left out
+  }
+}
