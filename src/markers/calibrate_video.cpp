@@ -165,7 +165,8 @@ std::int64_t trackWindowed(media::VideoSource source, const Calibration& calibra
   const std::size_t m = calibration.layout.size();
   const double max_move = options.tracker.max_move_px_at_720p * calibration.video_height / 720.0;
   const double res = calibration.video_height / 720.0;
-  const int margin = detector_options.block_size_px / 2 + 2;  // px around each window
+  // Around a window that cut a region, px: as far as the threshold's block reaches.
+  const int margin = detector_options.block_size_px / 2 + 2;
   constexpr double kUnknown = std::numeric_limits<double>::infinity();
   std::vector<Point2d> previous(m);
   std::vector<char> had_previous(m, 0);
@@ -253,17 +254,25 @@ std::int64_t trackWindowed(media::VideoSource source, const Calibration& calibra
         }
       }
       // Each window's regions are exactly a full-frame pass's (the threshold's means come from
-      // the pixels around the window; regions cut by its edge are left out). The margin keeps a
-      // region reaching a little out of its window (a marker beside its prediction).
+      // the pixels around the window; regions cut by its edge are left out). A window that cut
+      // a region (one reaching out of it: a marker beside its prediction, merged regions) is
+      // detected again grown by a margin.
       const cv::Rect image(0, 0, frame.width, frame.height);
       for (const cv::Rect& w : windows) {
-        const cv::Rect inside =
-            cv::Rect(w.x - margin, w.y - margin, w.width + 2 * margin, w.height + 2 * margin) &
-            image;
+        cv::Rect inside = w & image;
         if (inside.area() <= 0) continue;
+        int cut = 0;
+        std::vector<Candidate> found = detector.detectIn(
+            frame, RegionOfInterest{inside.x, inside.y, inside.width, inside.height}, &cut);
         pixels_detected += inside.area();
-        const std::vector<Candidate> found = detector.detectIn(
-            frame, RegionOfInterest{inside.x, inside.y, inside.width, inside.height});
+        if (cut > 0) {
+          inside =
+              cv::Rect(w.x - margin, w.y - margin, w.width + 2 * margin, w.height + 2 * margin) &
+              image;
+          found = detector.detectIn(
+              frame, RegionOfInterest{inside.x, inside.y, inside.width, inside.height});
+          pixels_detected += inside.area();
+        }
         candidates.candidates.insert(candidates.candidates.end(), found.begin(), found.end());
       }
       std::sort(candidates.candidates.begin(), candidates.candidates.end(),

@@ -244,7 +244,9 @@ std::vector<Candidate> MarkerDetector::detect(const media::VideoFrame& frame) {
 }
 
 std::vector<Candidate> MarkerDetector::detectIn(const media::VideoFrame& frame,
-                                                const RegionOfInterest& window) {
+                                                const RegionOfInterest& window, int* regions_cut) {
+  int cut = 0;
+  if (regions_cut == nullptr) regions_cut = &cut;
   if (frame.width <= 0 || frame.height <= 0) return {};
   const cv::Mat image(frame.height, frame.width, CV_8UC1,
                       const_cast<std::uint8_t*>(frame.luma.data()),
@@ -255,7 +257,7 @@ std::vector<Candidate> MarkerDetector::detectIn(const media::VideoFrame& frame,
   const cv::Rect area =
       (cv::Rect(window.x, window.y, window.width, window.height) & base) - base.tl();
   if (area.empty()) return {};
-  return detectArea(image(base), base.tl(), area, true, frame.width, frame.height);
+  return detectArea(image(base), base.tl(), area, regions_cut, frame.width, frame.height);
 }
 
 std::vector<Candidate> MarkerDetector::detect(const cv::Mat& luma) {
@@ -278,13 +280,13 @@ std::vector<Candidate> MarkerDetector::detect(const std::uint8_t* luma, int widt
                       static_cast<std::size_t>(stride));
   const cv::Rect base = lookedAt(width, height);
   if (base.empty()) return {};
-  return detectArea(image(base), base.tl(), cv::Rect(0, 0, base.width, base.height), false, width,
+  return detectArea(image(base), base.tl(), cv::Rect(0, 0, base.width, base.height), nullptr, width,
                     height);
 }
 
 std::vector<Candidate> MarkerDetector::detectArea(const cv::Mat& base, cv::Point base_origin,
-                                                  const cv::Rect& area, bool whole_regions_only,
-                                                  int width, int height) {
+                                                  const cv::Rect& area, int* regions_cut, int width,
+                                                  int height) {
   std::vector<Candidate> out;
   const cv::Mat src = base(area);
   // Image coordinates of src's top-left pixel.
@@ -310,15 +312,16 @@ std::vector<Candidate> MarkerDetector::detectArea(const cv::Mat& base, cv::Point
   for (std::size_t i = 0; i < contour_count_; ++i) {
     const std::vector<cv::Point>& contour = contours_[i];
     const cv::Rect box = cv::boundingRect(contour);
-    // A region holds at most its bounding box's pixels: most noise specks stop here.
-    if (static_cast<double>(box.area()) < min_area) continue;
     // A region touching the area's edge may go on beyond it (unless that edge is the base's).
-    if (whole_regions_only &&
+    if (regions_cut != nullptr &&
         ((box.x == 0 && area.x > 0) || (box.y == 0 && area.y > 0) ||
          (box.x + box.width == area.width && area.x + area.width < base.cols) ||
          (box.y + box.height == area.height && area.y + area.height < base.rows))) {
+      ++*regions_cut;
       continue;
     }
+    // A region holds at most its bounding box's pixels: most noise specks stop here.
+    if (static_cast<double>(box.area()) < min_area) continue;
     mask_ = scratchImage(mask_buffer_, box.width, box.height);
     mask_.setTo(0);
     const cv::Point* points[] = {contour.data()};

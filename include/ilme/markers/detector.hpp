@@ -108,9 +108,11 @@ class MarkerDetector {
   // The regions lying wholly inside `window` (intersected with options().roi when that is set),
   // exactly as a pass over the whole frame finds them: the threshold's local means are taken
   // over the pixels around the window, and a region touching the window's edge (other than the
-  // image's or the ROI's) is left out, as it may go on beyond it. Windowed tracking
-  // (calibrate_video.hpp) looks only at windows around the markers.
-  std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window);
+  // image's or the ROI's) is left out, as it may go on beyond it; `regions_cut`, when given, is
+  // increased by the number left out. Windowed tracking (calibrate_video.hpp) looks only at
+  // windows around the markers.
+  std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window,
+                                  int* regions_cut = nullptr);
 
  private:
   // OpenCV's contour storage, kept between calls; a copied detector gets its own.
@@ -129,11 +131,10 @@ class MarkerDetector {
   // The part of a width x height image a pass looks at (the ROI, or all of it).
   cv::Rect lookedAt(int width, int height) const;
   // The candidates of `area` (in `base`'s coordinates) of `base`, the image part a full pass
-  // thresholds (its top-left at base_origin in the width x height image); with
-  // whole_regions_only, regions touching area's edge inside base are left out.
+  // thresholds (its top-left at base_origin in the width x height image); with regions_cut,
+  // regions touching area's edge inside base are left out and counted there.
   std::vector<Candidate> detectArea(const cv::Mat& base, cv::Point base_origin,
-                                    const cv::Rect& area, bool whole_regions_only, int width,
-                                    int height);
+                                    const cv::Rect& area, int* regions_cut, int width, int height);
 
   DetectorOptions options_;
   std::vector<std::uint32_t> column_sums_;  // adaptive threshold: running window column sums
