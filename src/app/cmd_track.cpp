@@ -47,7 +47,9 @@ int runTrack(const QStringList& args) {
                     "full-frame pass on the first frame, after a loss and every "
                     "--full-frame-every frames)"});
   parser.addOption(
-      {"full-frame-every", "windowed detection: a full-frame pass every N frames", "N", "30"});
+      {"full-frame-every",
+       "windowed detection: a full-frame pass every N frames (0: about once a second of video)",
+       "N", "0"});
   parser.addOption({"no-gap-fill", "leave lost spans `lost` instead of interpolating them"});
   parser.addOption(
       {"max-gap", "longest lost span to interpolate, seconds (default 0 = any)", "S", "0"});
@@ -80,7 +82,9 @@ int runTrack(const QStringList& args) {
     }
     options.windowed = !parser.isSet("full-frame");
     options.full_frame_every = static_cast<int>(optionInt(parser, "full-frame-every"));
-    if (options.full_frame_every < 1) throw UsageError{"--full-frame-every must be >= 1"};
+    if (options.full_frame_every < 0) {
+      throw UsageError{"--full-frame-every must be 0 (once a second) or a number of frames >= 1"};
+    }
     options.fill_gaps = !parser.isSet("no-gap-fill");
     options.gaps.max_gap_ms =
         static_cast<std::int64_t>(std::llround(optionDouble(parser, "max-gap") * 1000.0));

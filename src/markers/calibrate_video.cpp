@@ -165,6 +165,13 @@ std::int64_t trackWindowed(media::VideoSource source, const Calibration& calibra
   const std::size_t m = calibration.layout.size();
   const double max_move = options.tracker.max_move_px_at_720p * calibration.video_height / 720.0;
   const double res = calibration.video_height / 720.0;
+  // Frames between full-frame passes: by default about one a second of video, so recovery takes
+  // as long at 60 fps as at 30 (30 frames when the frame rate is unknown).
+  const double fps = source.info().nominal_fps;
+  const std::int64_t every =
+      options.full_frame_every > 0
+          ? options.full_frame_every
+          : std::max<std::int64_t>(1, fps > 0.0 ? std::llround(fps) : std::int64_t{30});
   // Around a window that cut a region, px: as far as the threshold's block reaches.
   const int margin = detector_options.block_size_px / 2 + 2;
   constexpr double kUnknown = std::numeric_limits<double>::infinity();
@@ -191,8 +198,7 @@ std::int64_t trackWindowed(media::VideoSource source, const Calibration& calibra
     }
     progress.checkCancelled();
     const auto& now = tracker.current();
-    const bool full = frames == 0 || options.full_frame_every <= 1 ||
-                      frames % options.full_frame_every == 0 || tracker.refindsNext();
+    const bool full = frames == 0 || every <= 1 || frames % every == 0 || tracker.refindsNext();
     FrameCandidates candidates;
     candidates.frame = frame.index;
     candidates.time_ms = frame.time_ms;

@@ -62,11 +62,15 @@ struct TrackVideoOptions {
   // max move + twice the last frame's motion; a lost marker's covers where the tracker searches
   // for it (Tracker::searchBox). A full-frame pass on the first frame, when the tracker finds the
   // face again (most markers lost), and every `full_frame_every` frames. A region counts only
-  // when it lies inside its window, so the candidates the markers take are those of a full-frame
-  // pass.
+  // when it lies wholly inside its window, detected as a full-frame pass detects it
+  // (MarkerDetector::detectIn; a window that cuts a region is detected again, grown by half the
+  // threshold's block), so the candidates the markers take are those of a full-frame pass.
   // Default on; off = every frame in full, on `threads` workers (detectVideo).
   bool windowed = true;
-  int full_frame_every = 30;
+  // Frames between full-frame passes; default 0 = about one a second of video (the stream's
+  // nominal frame rate: 30 frames at 30 fps, 60 at 60 fps), so a marker the windows lost is found
+  // again as soon at any frame rate. Lower finds lost markers sooner at more cost.
+  int full_frame_every = 0;
   // Hand every frame's candidates, exactly as the tracker saw them, out in the result (about
   // 1 KB per frame), so a later re-track (corrections.hpp) needs no decoding; default off.
   bool keep_candidates = false;
