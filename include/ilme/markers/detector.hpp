@@ -24,11 +24,14 @@
 // thesis's position (the centre of the region's rightmost pixel column, and the middle of its
 // rows) is an option.
 //
-// A detector keeps scratch buffers between calls: use one per thread.
+// A detector keeps scratch buffers between calls (grown to the largest image seen, never shrunk,
+// so windowed tracking's mix of small windows and full frames allocates nothing per call): use one
+// per thread.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core/mat.hpp>
 #include <optional>
 #include <vector>
@@ -36,6 +39,8 @@
 #include "ilme/markers/candidate.hpp"
 #include "ilme/media/video_source.hpp"
 #include "ilme/model/status.hpp"
+
+struct CvMemStorage;
 
 namespace ilme::markers {
 
@@ -105,19 +110,51 @@ class MarkerDetector {
                                 std::ptrdiff_t stride);
   std::vector<Candidate> detect(const cv::Mat& luma);  // CV_8UC1
   std::vector<Candidate> detect(const media::VideoFrame& frame);
-  // Only inside `window` (intersected with options().roi when that is set): windowed tracking
-  // (calibrate_video.hpp). The threshold near the window's edge sees replicated borders, so a
-  // region is the same as in a full-frame pass when it lies at least block_size_px / 2 inside.
-  std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window);
+  // The regions lying wholly inside `window` (intersected with options().roi when that is set),
+  // exactly as a pass over the whole frame finds them: the threshold's local means are taken
+  // over the pixels around the window, and a region touching the window's edge (other than the
+  // image's or the ROI's) is left out, as it may go on beyond it; `regions_cut`, when given, is
+  // increased by the number left out. Windowed tracking (calibrate_video.hpp) looks only at
+  // windows around the markers.
+  std::vector<Candidate> detectIn(const media::VideoFrame& frame, const RegionOfInterest& window,
+                                  int* regions_cut = nullptr);
 
  private:
+  // OpenCV's contour storage, kept between calls; a copied detector gets its own.
+  struct ContourStorage {
+    struct Release {
+      void operator()(CvMemStorage* storage) const;
+    };
+    std::unique_ptr<CvMemStorage, Release> storage;
+    ContourStorage();
+    ContourStorage(const ContourStorage&) : ContourStorage() {}
+    ContourStorage& operator=(const ContourStorage&) { return *this; }
+    ContourStorage(ContourStorage&&) noexcept = default;
+    ContourStorage& operator=(ContourStorage&&) noexcept = default;
+  };
+  void findRegions(int width, int height);
+  // The part of a width x height image a pass looks at (the ROI, or all of it).
+  cv::Rect lookedAt(int width, int height) const;
+  // The candidates of `area` (in `base`'s coordinates) of `base`, the image part a full pass
+  // thresholds (its top-left at base_origin in the width x height image); with regions_cut,
+  // regions touching area's edge inside base are left out and counted there.
+  std::vector<Candidate> detectArea(const cv::Mat& base, cv::Point base_origin,
+                                    const cv::Rect& area, int* regions_cut, int width, int height);
+
   DetectorOptions options_;
   std::vector<std::uint32_t> column_sums_;  // adaptive threshold: running window column sums
   std::vector<std::uint32_t> prefix_;
+  // The binary image (255 = foreground) inside a one-pixel zero border, as OpenCV's contour
+  // scanner needs it (cv::findContours would copy the image into a fresh bordered one per call).
+  std::vector<std::uint8_t> bordered_;
+  std::vector<std::uint8_t> excess_buffer_;  // backs excess_
+  std::vector<std::uint8_t> mask_buffer_;    // backs mask_
   cv::Mat excess_;  // luma - local mean (or - global threshold), saturated at 0
-  cv::Mat binary_;
+  cv::Mat binary_;  // the interior of bordered_
   cv::Mat mask_;
+  ContourStorage contour_storage_;
   std::vector<std::vector<cv::Point>> contours_;
+  std::size_t contour_count_ = 0;  // contours_[0 .. contour_count_) are this call's
 };
 
 }  // namespace ilme::markers
