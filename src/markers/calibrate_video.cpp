@@ -353,14 +353,7 @@ TrackVideoResult trackVideo(const std::filesystem::path& video, const Calibratio
       was_found[i] = obs[i].found ? 1 : 0;
     }
     ++appended;
-    Frame out(time_ms, ids.size() * 3);
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;
-      out.set(i * 3, obs[i].x, state);
-      out.set(i * 3 + 1, obs[i].y, state);
-      out.set(i * 3 + 2, obs[i].area_px2, state);
-      out.confidence.push_back(static_cast<float>(obs[i].confidence));
-    }
+    Frame out = tracksFrame(time_ms, obs);
     if (options.on_frame) {
       options.on_frame(std::move(out));
     } else {

@@ -880,6 +880,19 @@ std::vector<std::vector<MarkerObservation>> combineDirections(
   return out;
 }
 
+Frame tracksFrame(std::int64_t time_ms, const std::vector<MarkerObservation>& observations) {
+  Frame out(time_ms, observations.size() * 3);
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    const MarkerObservation& o = observations[i];
+    const ValueState state = o.found ? ValueState::observed : ValueState::lost;
+    out.set(i * 3, o.x, state);
+    out.set(i * 3 + 1, o.y, state);
+    out.set(i * 3 + 2, o.area_px2, state);
+    out.confidence.push_back(static_cast<float>(o.confidence));
+  }
+  return out;
+}
+
 Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidates>& frames,
                  const TrackerOptions& options, const Progress& progress, TrackSummary* summary) {
   Tracker tracker(calibration, options);
@@ -923,14 +936,7 @@ Clip trackFrames(const Calibration& calibration, const std::vector<FrameCandidat
   clip.reserve(frames.size());
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const auto& obs = final_obs[f];
-    Frame out(frames[f].time_ms, ids.size() * 3);
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      const ValueState state = obs[i].found ? ValueState::observed : ValueState::lost;
-      out.set(i * 3, obs[i].x, state);
-      out.set(i * 3 + 1, obs[i].y, state);
-      out.set(i * 3 + 2, obs[i].area_px2, state);
-      out.confidence.push_back(static_cast<float>(obs[i].confidence));
-    }
+    Frame out = tracksFrame(frames[f].time_ms, obs);
     clip.append(std::move(out));
   }
   progress.report(total, total, "track");

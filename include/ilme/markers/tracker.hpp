@@ -271,6 +271,10 @@ std::vector<std::vector<MarkerObservation>> combineDirections(
     const std::vector<std::vector<MarkerObservation>>& forward,
     const std::vector<std::vector<MarkerObservation>>& backward, TrackSummary& summary);
 
+// One frame of the tracks clip from one observation per layout marker: M.x, M.y, M.area, observed
+// when found, lost otherwise (holding the previous position), and each marker's confidence.
+Frame tracksFrame(std::int64_t time_ms, const std::vector<MarkerObservation>& observations);
+
 // Tracks every frame and returns the tracks clip (channels M.x, M.y, M.area per layout marker;
 // found = ValueState::observed, lost = ValueState::lost holding the previous position; each
 // frame's `confidence` holds one value per marker). With options.both_directions (optimal
